@@ -53,26 +53,29 @@ log = logging.getLogger(__name__)
 _ZSMALL = 1e-3
 
 
-def _b(z: np.ndarray, small: np.ndarray) -> np.ndarray:
-    zs = np.where(small, 1.0, z)
-    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
-        pos = zs > 0
-        az = np.abs(zs)
-        b = np.where(pos, az * np.exp(-az) / (-np.expm1(-az)), zs / np.expm1(np.where(pos, -1.0, zs)))
-    return np.where(small, 1.0 - z / 2.0 + z * z / 12.0, b)
-
-
 def bernoulli(z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:math:`B(z) = z/(e^z-1)`, :math:`B(-z) = z + B(z)` and :math:`B'(z)`, overflow-free.
 
-    Both B(z) and B(−z) are evaluated directly (no cancellation in z + B(z) for z ≪ 0).
+    From :math:`a = |z|` and :math:`e_m = 1 - e^{-a}`: :math:`B(a) = a e^{-a}/e_m` and
+    :math:`B(-a) = a/e_m`, so both B(z) and B(−z) come from one exp and one expm1 without
+    cancellation (not z + B(z), which cancels for z ≪ 0); Taylor series for :math:`|z| < 10^{-3}`.
     """
     z = np.asarray(z, dtype=float)
-    small = np.abs(z) < _ZSMALL
-    b = _b(z, small)
-    bm = _b(-z, small)
-    zs = np.where(small, 1.0, z)
-    db = np.where(small, -0.5 + z / 6.0, b * (1.0 - bm) / zs)
+    a = np.abs(z)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        em = -np.expm1(-a)
+        b_pos = a * np.exp(-a) / em          # B(|z|)
+        b_neg = a / em                       # B(-|z|)
+        pos = z > 0
+        b = np.where(pos, b_pos, b_neg)
+        bm = np.where(pos, b_neg, b_pos)
+        db = b * (1.0 - bm) / z
+    small = a < _ZSMALL
+    if small.any():
+        zs = z[small]
+        b[small] = 1.0 - zs / 2.0 + zs * zs / 12.0
+        bm[small] = 1.0 + zs / 2.0 + zs * zs / 12.0
+        db[small] = -0.5 + zs / 6.0
     return b, bm, db
 
 
