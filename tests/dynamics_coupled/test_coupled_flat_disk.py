@@ -58,25 +58,31 @@ def test_settles_to_the_static_solution(mtp_static):
 
 
 def _fit_eigenvalue(t, Y, lam0):
-    """Least-squares fit of Re(A e^{λt}) (variable projection over the amplitudes)."""
+    """Least-squares fit of Re(A e^{λt}) + c per channel (variable projection over the
+    amplitudes; c takes up the small mean shift of the film's quadratic nonlinearity)."""
+    Y = Y / np.max(np.abs(Y))
+
     def resid(x):
         E = np.exp((x[0] + 1j * x[1]) * t)
-        B = np.stack([E.real, -E.imag], 1)
+        B = np.stack([E.real, -E.imag, np.ones_like(t)], 1)
         coef, *_ = np.linalg.lstsq(B, Y.T, rcond=None)
         return (Y.T - B @ coef).ravel()
 
-    s = least_squares(resid, [lam0.real, lam0.imag], x_scale=[abs(lam0.real), lam0.imag])
+    s = least_squares(resid, [lam0.real, lam0.imag], x_scale=[1e-2 * lam0.imag, 1e-2 * lam0.imag])
     return s.x[0] + 1j * s.x[1]
 
 
-def _free_response(cs, mode, periods=5, per_period=100):
-    m = cs.modes()
+def _free_response(cs, mode, periods=5, per_period=100, modes=None, amplitude=0.2e-9):
+    """Free oscillation started on a mode (q₀ = Re φ, q̇₀ = Re λφ and, for film modes, the
+    film's part Re ψ of the eigenvector) → (eigenvalue, fitted eigenvalue)."""
+    m = modes if modes is not None else cs.modes()
     lam0, phi = m.eigenvalues[mode], m.shapes[:, mode]
-    amp = 0.2e-9 / max(abs(phi[0]), 1e-30)
+    amp = amplitude / max(abs(phi[0]), 1e-30)
     T = 2 * np.pi / lam0.imag
     dt = T / per_period
+    p = None if modes is None else cs.p_ref + np.real(m.pressure_shapes[..., mode]) * amp
     r = cs.run(periods * per_period * dt, dt, perturbation=np.real(phi) * amp,
-               velocity=np.real(lam0 * phi) * amp)
+               velocity=np.real(lam0 * phi) * amp, pressure=p)
     h = r.history
     Y = np.stack([(h["z"] - cs.q_ref[0]) / 1e-9, (h["pitch"] - cs.q_ref[1]) / 1e-6,
                   (h["roll"] - cs.q_ref[2]) / 1e-6])
@@ -109,6 +115,50 @@ def test_free_response_matches_modal_analysis(mtp_static):
     e4 = abs(lam_4 - lam0_4) / abs(lam0_4)
     e5 = abs(lam_5 - lam0_5) / abs(lam0_5)
     assert e5 < e4 / 5.0, (e4, e5)
+
+
+def test_free_response_at_the_real_mass_matches_the_film_modes(mtp_static):
+    """At the real slider mass (squeeze number ~1e7) the film is a compressible gas spring: the
+    quasi-static analysis (static K + squeeze C) finds no lightly damped mode below 200 kHz,
+    whereas the eigen-analysis with the film's linearized state (:meth:`film_modes`) finds the
+    first pitch, roll and second pitch modes (observed 120.6 / 124.5 / 316.1 kHz, ζ = 2.6 / 1.5 /
+    0.52 %), and the nonlinear coupled run started on each mode rings and decays at its
+    eigenvalue. The remaining frequency error is Newmark's period elongation (ωΔt)²/12 = 3.3e-4 at
+    100 steps a period (observed 3.3e-4, order 2.0 in Δt); damping ratios agree to 0.3 %."""
+    pb, ab, res = mtp_static
+    cs = _slider(pb, ab, res)
+    qs = cs.modes()
+    assert not np.any((qs.damping_ratios < 0.2) & (qs.frequencies_hz < 200e3)), qs.summary()
+    fm = cs.film_modes()
+    assert np.all(fm.damping_ratios > 0) and np.all(fm.damping_ratios < 0.05), fm.summary()
+    assert 80e3 < fm.frequencies_hz[0] < 200e3 and fm.frequencies_hz[2] > 2 * fm.frequencies_hz[0]
+    errors = {}
+    for mode in (0, 1, 2):
+        lam0, lam = _free_response(cs, mode, periods=4, modes=fm, amplitude=0.0125e-9)
+        f_err = abs(lam) / abs(lam0) - 1.0
+        z0, z = -lam0.real / abs(lam0), -lam.real / abs(lam)
+        assert abs(f_err) < 1e-3, (mode, lam0, lam)
+        assert abs(z - z0) < 0.01 * z0, (mode, z0, z)
+        errors[mode] = f_err
+    lam0, lam = _free_response(cs, 0, periods=4, per_period=50, modes=fm, amplitude=0.0125e-9)
+    order = np.log2((abs(lam) / abs(lam0) - 1.0) / errors[0])
+    assert abs(order - 2.0) < 0.2, (order, errors)
+    assert abs(errors[0] + (2 * np.pi / 100) ** 2 / 12) < 0.1 * abs(errors[0])
+
+
+def test_film_modes_reduce_to_the_quasi_static_modes_for_a_heavy_body(mtp_static):
+    """For a 10⁵-scaled body the modes lie far below the film's relaxation rate and the film's
+    pressure follows the attitude: the film-state eigen-analysis then agrees with the quasi-static
+    one (observed 250.68 vs 250.60 Hz, 320.72 vs 320.67 Hz); the dense eigen-solver and the
+    shift-invert Arnoldi path give the same modes."""
+    pb, ab, res = mtp_static
+    cs = _slider(pb, ab, res, body=_scaled(1e5))
+    fm, qs = cs.film_modes(), cs.modes()
+    light = np.flatnonzero((qs.damping_ratios > 0) & (qs.damping_ratios < 0.2))[:2]
+    assert np.allclose(fm.frequencies_hz[:2], qs.frequencies_hz[light], rtol=1e-3)
+    assert np.allclose(fm.damping_ratios[:2], qs.damping_ratios[light], rtol=0.02)
+    sparse = cs.film_modes(dense_limit=0, band_hz=(50.0, 5e3))
+    assert np.allclose(sparse.eigenvalues, fm.eigenvalues, rtol=1e-8)
 
 
 def test_linearized_air_bearing_at_the_mass_centre(mtp_static):

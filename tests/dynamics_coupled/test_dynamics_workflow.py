@@ -53,6 +53,9 @@ def test_command_writes_the_run_record(tmp_path, capsys):
     st = summary["statistics"]
     assert "fh_transducer_3sigma_nm" in st and "contact_force_max_mN" in st
     assert all(np.isfinite(v) for v in st.values())
+    modes = summary["air_bearing_modes"]["modes"]       # the film eigen-analysis, lightly damped
+    assert len(modes) == 3 and all(0 < m["damping_ratio"] < 0.5 and m["frequency_kHz"] > 10 for m in modes)
+    assert "quasi_static_modes" in summary
     header = (run / "history.csv").read_text().splitlines()[0]
     assert header.startswith("t_us,fh_transducer_nm") and "contact_force_mN" in header
     assert out["steps"] == 30

@@ -96,6 +96,41 @@ class TransientSolution:
     c0: float = 1.0
 
 
+@dataclass
+class FilmLinearization:
+    r"""Semi-discrete film equation linearized about a steady state (see
+    :meth:`TransientAirBearing.linearization`) for q = (h_TEC, θ, φ): steady scaled pressure
+    ``P`` (n,), control-volume ``area`` :math:`A_i` and mean ``spacing`` :math:`\bar h_i`, the CV
+    ``plane_basis`` B = ∂h̄/∂q (n, 3), and the flux residual's ``jacobian`` J (n, n, sparse) and
+    attitude ``sensitivity`` S (n, 3); ``p0`` the ambient pressure (Pa)."""
+
+    P: np.ndarray
+    area: np.ndarray
+    spacing: np.ndarray
+    plane_basis: np.ndarray
+    jacobian: Any
+    sensitivity: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    p0: float
+
+    @property
+    def capacity(self) -> np.ndarray:
+        r""":math:`A_i\bar h_i`, the coefficient of :math:`\delta\dot P`."""
+        return self.area * self.spacing
+
+    @property
+    def squeeze(self) -> np.ndarray:
+        r""":math:`A P^* B` (n, 3), the coefficient of :math:`\delta\dot q`."""
+        return (self.area * self.P)[:, None] * self.plane_basis
+
+    def force_matrix(self, xp: float, yp: float) -> np.ndarray:
+        r""":math:`\partial(F, M_p, M_r)/\partial P` (3, n), moments about (xp, yp) in the
+        pitch-up/roll-up senses, :math:`M = \iint (p - p_0)(x_p - x)\,dA`."""
+        w = self.area * self.p0
+        return np.stack([w, w * (xp - self.x), w * (yp - self.y)])
+
+
 class TransientAirBearing:
     """Implicit time stepping of the generalized Reynolds equation (spec §6.1 with σ∂(PH)/∂T).
 
@@ -379,6 +414,30 @@ class TransientAirBearing:
         w = self.area * ab.cond.p0
         G = np.stack([w, w * (xp - ab._x_int), w * (yp - ab._y_int)])
         return (G @ dP, dP) if return_dP else G @ dP
+
+    # ------------------------------------------------------------------------------------
+    def linearization(self, p: np.ndarray, attitude: Attitude,
+                      added_height: np.ndarray | None = None) -> FilmLinearization:
+        r"""Linearization of the semi-discrete film equation about a steady pressure ``p`` (Pa).
+
+        :math:`A\,d(P\bar h)/dt + R_{flux}(P, q) = 0` perturbed about the steady state
+        :math:`(P^*, q^*)` with :math:`R_{flux}(P^*, q^*) = 0` gives
+
+        .. math:: A\bar h^*\,\delta\dot P + A P^* B\,\delta\dot q + J\,\delta P + S\,\delta q = 0,
+
+        with the steady flux Jacobian :math:`J = \partial R/\partial P`, the attitude sensitivity
+        :math:`S = \partial R/\partial q` (q = (h_TEC, θ, φ)) and the CV plane basis
+        B — the film's own state equation, valid at any squeeze number (no quasi-static
+        elimination of δP, unlike :meth:`squeeze_damping`).
+        """
+        ab = self.ab
+        P = np.asarray(p, float)[1:-1, 1:-1].ravel() / ab.cond.p0
+        hf = self.face_spacing(attitude, added_height)
+        ff = ab._flux_fn(hf, want_dh=True)(*ab.net.gather(P))
+        return FilmLinearization(P=P, area=self.area, spacing=self.cv_spacing(attitude, added_height),
+                                 plane_basis=self._plane_basis, jacobian=ab.net.jacobian(ff).tocsr(),
+                                 sensitivity=ab.net.sensitivity(ff, ab.face_basis), x=ab._x_int, y=ab._y_int,
+                                 p0=ab.cond.p0)
 
     # ------------------------------------------------------------------------------------
     def squeeze_damping(self, p: np.ndarray, attitude: Attitude, xp: float, yp: float,

@@ -203,6 +203,8 @@ def run_dynamics_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
             q0[:3] = setup.perturbation
             v0 = np.zeros(setup.dof)
             v0[0] = -setup.vz          # initial_vz_mm_s > 0: toward the disk (spacing decreasing)
+        with rec.stage("modes"):
+            extras["air_bearing_modes"] = _air_bearing_modes(slider)
         with rec.stage("solve"):
             out = slider.run(setup.duration, setup.step, perturbation=q0, velocity=v0,
                              output_every=setup.output_every)
@@ -286,7 +288,8 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
                "static": {"fh_nm": res.fh * 1e9, "transducer_fh_nm": (res.poi_fh[0] if res.poi_fh else res.fh) * 1e9,
                           "pitch_urad": res.pitch * 1e6, "roll_urad": res.roll * 1e6,
                           "min_spacing_nm": res.min_spacing * 1e9},
-               "linearized_modes": slider.modes().summary(), "body": slider.body.summary(),
+               "air_bearing_modes": extras.get("air_bearing_modes"),
+               "quasi_static_modes": slider.modes().summary(), "body": slider.body.summary(),
                "suspension": slider.suspension.summary(),
                "interface": slider.interface_model.summary() if slider.interface_model is not None else None,
                **info, **{k: v for k, v in extras.items() if k in ("thermal", "protrusion")}}
@@ -303,3 +306,21 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
 if "dynamics" not in WORKFLOWS:
     WORKFLOWS.add("dynamics", run_dynamics_workflow, summary=HELP,
                   citation="spec §8.4, §9 (coupled partial-contact slider dynamics)")
+
+
+def _air_bearing_modes(slider) -> dict:
+    """Air-bearing modes of the slider on its compressible film about the static attitude
+    (:meth:`CoupledSlider.film_modes`), with the participation of each; the quasi-static
+    analysis beside it in the summary is valid only far below the film's relaxation rate."""
+    from scipy.sparse.linalg import ArpackError
+
+    log.info("air-bearing modes (film eigen-analysis) ...")
+    try:
+        fm = slider.film_modes()
+    except (ArpackError, np.linalg.LinAlgError, RuntimeError) as exc:   # diagnostics only: the run goes on
+        log.warning("air-bearing modes not available: %s", exc)
+        return {"modes": [], "error": str(exc)}
+    out = fm.summary()
+    for m, part in zip(out["modes"], fm.participation):
+        m["participation"] = float(part)
+    return out

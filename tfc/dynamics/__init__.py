@@ -3,6 +3,7 @@ disk track profiles and burnishing, spectra, and the Ono–Yamane 2-DOF contact-
 
 See docs/dynamics.md for the frame definitions, the derivations and the algorithms.
 """
+from .film_modes import FilmModalResult, film_modal_analysis
 from .newmark import NewmarkIntegrator, NewmarkParameters, NewmarkResult, StepInfo, newmark_linear
 from .slider_eom import (ActuatorMotion, ModalResult, SliderBody, SliderEOM, Suspension, disk_direction,
                          forced_response_1dof, generalized_from_abs_fields,
@@ -16,6 +17,7 @@ from .two_dof import (APPROACH, CONTACT, ContactCharacteristic, DiskExcitation, 
                       OnoYamaneModel, OnoYamaneParameters, TrackExcitation, TwoDofResult, Waviness)
 
 __all__ = [
+    "FilmModalResult", "film_modal_analysis",
     "NewmarkIntegrator", "NewmarkParameters", "NewmarkResult", "StepInfo", "newmark_linear",
     "ActuatorMotion", "disk_direction", "ModalResult", "SliderBody", "SliderEOM", "Suspension",
     "forced_response_1dof", "generalized_from_abs_fields", "generalized_from_point_forces",

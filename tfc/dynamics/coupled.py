@@ -45,6 +45,7 @@ from ..airbearing.transient import TransientAirBearing
 from ..errors import ConfigError, ConvergenceError, Problem
 from ..progress import progress
 from ..units import G_STANDARD
+from .film_modes import FilmModalResult, film_modal_analysis
 from .interface import InterfaceForces, InterfaceModel, InterfaceSolver
 from .newmark import NewmarkIntegrator, NewmarkParameters, _StepFailed
 from .slider_eom import (SliderBody, SliderEOM, Suspension, generalized_from_abs_fields, modal_analysis,
@@ -290,7 +291,29 @@ class CoupledSlider:
         return self.eom.linearized(self.J_ab, self.D_ab)
 
     def modes(self):
+        """Quasi-static modal analysis: :func:`modal_analysis` of :meth:`linearized` (valid where
+        the modes lie far below the film's relaxation rate; see :meth:`film_modes`)."""
         return modal_analysis(*self.linearized())
+
+    def film_modes(self, **options) -> FilmModalResult:
+        """Air-bearing modes of the slider on its compressible film about the reference
+        (:func:`~tfc.dynamics.film_modes.film_modal_analysis`; options as there): the
+        out-of-plane coordinates (z, θ, φ) with the suspension, the film's linearized state
+        equation and no contact. These are the modes a small free oscillation of :meth:`run` shows
+        at the real slider mass. ``pressure_shapes`` are on the grid, (nx, ny, nmodes), Pa."""
+        b = self.body
+        att = self.attitude(self.q_ref)
+        lin = self.tr.linearization(self.p_ref, att, self.protrusion)
+        T = np.array([[1.0, b.x_g - self.ab.L, b.y_g - 0.5 * self.ab.W], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+        to_g = np.array([[1.0, 0.0, 0.0], [b.x_g - self._xp, 1.0, 0.0], [b.y_g - self._yp, 0.0, 1.0]])
+        M, C, K = self.eom.linearized()
+        res = film_modal_analysis(lin, M[:3, :3], K[:3, :3], C[:3, :3], T,
+                                  to_g @ lin.force_matrix(self._xp, self._yp), **options)
+        g, k = self.grid, res.eigenvalues.size
+        full = np.zeros(g.shape + (k,), complex)              # the Dirichlet boundary is ambient
+        full[1:-1, 1:-1] = res.pressure_shapes.reshape(g.nx - 2, g.ny - 2, k)
+        res.pressure_shapes = full
+        return res
 
     # ------------------------------------------------------------------------------------
     def _interface_tangent(self, f: InterfaceForces | None) -> np.ndarray:
@@ -307,13 +330,15 @@ class CoupledSlider:
                 K[i, j] = -float(np.sum(w * b[i] * b[j]))
         return K
 
-    def run(self, duration: float, dt: float, *, perturbation=None, velocity=None, t0: float = 0.0,
-            output_every: int = 1, callback: Optional[Callable[[float, np.ndarray], None]] = None
-            ) -> CoupledResult:
-        """Integrate from the reference state (plus ``perturbation`` of q, SI) for ``duration`` s.
+    def run(self, duration: float, dt: float, *, perturbation=None, velocity=None, pressure=None,
+            t0: float = 0.0, output_every: int = 1,
+            callback: Optional[Callable[[float, np.ndarray], None]] = None) -> CoupledResult:
+        """Integrate from the reference state (plus ``perturbation`` of q and ``velocity``, SI)
+        for ``duration`` s.
 
-        The film starts steady at the reference attitude (the static pressure), which is the
-        physical state of a slider settled on a flat disk before the track or contact acts.
+        The film starts from the node pressure ``pressure`` (Pa, grid shape), by default steady at
+        the reference attitude (the static pressure): the physical state of a slider settled on
+        a flat disk before the track or contact acts.
         """
         if not hasattr(self, "q_ref"):
             raise RuntimeError("call reference_from_static() first")
@@ -328,7 +353,11 @@ class CoupledSlider:
         v = np.zeros(n) if velocity is None else np.asarray(velocity, float).copy()
         att0 = self.attitude(self.q_ref + q)
         # the film: steady pressure at the reference, one state per committed time
-        self._committed = self.tr.state_from_pressure(self.p_ref, att0, self.added_height(t0), t0)
+        p_start = self.p_ref if pressure is None else np.asarray(pressure, float)
+        if p_start.shape != self.grid.shape:
+            raise ConfigError(Problem("dynamics.pressure", f"must have the grid shape {self.grid.shape}",
+                                      p_start.shape))
+        self._committed = self.tr.state_from_pressure(p_start, att0, self.added_height(t0), t0)
         self._P_last = self._committed.P
         self._P_prev, self._dt_prev, self._first_eval = None, 0.0, True
         self._att_c, self._att_prev = np.array(att0.as_tuple()), None
