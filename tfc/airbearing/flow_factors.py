@@ -207,11 +207,20 @@ def blend_weight(h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _fk_wb2(D, h):
     """:math:`\\bar Q = w(h)\\,\\bar Q_{FK} + (1-w(h))\\,\\bar Q_{wb2}` (spec §6.2 switching rule)."""
     qf, dqf, _ = _fk(D, h)
+    dqh = np.zeros_like(qf)
     if h is None:
-        return qf, dqf, np.zeros_like(qf)
-    qw, dqw, _ = _wb2(D, h)
-    w, dw = blend_weight(h)
-    return w * qf + (1 - w) * qw, w * dqf + (1 - w) * dqw, dw * (qf - qw)
+        return qf, dqf, dqh
+    h = np.broadcast_to(h, np.shape(D))
+    low = h < FK_WB2_SWITCH + FK_WB2_BAND        # w < 1 only here (a few faces in contact)
+    if low.any():
+        hl = h[low]
+        qw, dqw, _ = _wb2(D[low], hl)
+        w, dw = blend_weight(hl)
+        qfl, dqfl = qf[low], dqf[low]
+        qf[low] = w * qfl + (1 - w) * qw
+        dqf[low] = w * dqfl + (1 - w) * dqw
+        dqh[low] = dw * (qfl - qw)
+    return qf, dqf, dqh
 
 
 SLIP_MODELS.add("fk-wb2", FlowFactor("fk-wb2", _fk_wb2, depends_on_h=True),

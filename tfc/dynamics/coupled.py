@@ -317,17 +317,30 @@ class CoupledSlider:
 
     # ------------------------------------------------------------------------------------
     def _interface_tangent(self, f: InterfaceForces | None) -> np.ndarray:
-        """:math:`-\\partial Q_{if}/\\partial q` from the per-cell asperity/adhesion derivatives."""
+        """:math:`-\\partial Q_{if}/\\partial q` from the per-cell asperity/adhesion derivatives:
+        the normal tractions (rows z, θ, φ through :math:`b = (1, x_g - x, y_g - y)`) and the
+        friction :math:`\\mu_f p_c\\,\\mathbf e_t` they carry, whose moment arm is the ABS depth
+        :math:`h_{abs}` below G (pitch/roll rows, and the in-plane rows of the 6-DOF slider)."""
         K = np.zeros((self.ndof, self.ndof))
         if f is None:
             return K
-        w = f.dp_dfh * self.grid.cv_area
+        A = self.grid.cv_area
+        w = f.dp_dfh * A
         if not np.any(w):
             return K
-        b = [np.ones_like(self._rx), self._rx, self._ry]     # ∂FH/∂(z, θ, φ)
-        for i in range(3):
-            for j in range(3):
-                K[i, j] = -float(np.sum(w * b[i] * b[j]))
+        b = np.stack([np.ones_like(self._rx), self._rx, self._ry]).reshape(3, -1)     # ∂FH/∂(z, θ, φ)
+        K[:3, :3] = -(b * w.ravel()) @ b.T
+        wc = (f.dpc_dfh * A).ravel()
+        if self.interface_model.mu_f and np.any(wc):
+            ix = self.interface.ex.ravel()
+            iy = self.interface.ey.ravel()
+            dfx = self.interface_model.mu_f * (b * (wc * ix)).sum(axis=1)     # ∂F_fx/∂q
+            dfy = self.interface_model.mu_f * (b * (wc * iy)).sum(axis=1)
+            K[1, :3] += self.body.h_abs * dfx
+            K[2, :3] += self.body.h_abs * dfy
+            if self.ndof == 6:
+                K[3, :3] -= dfx
+                K[4, :3] -= dfy
         return K
 
     def run(self, duration: float, dt: float, *, perturbation=None, velocity=None, pressure=None,
@@ -383,7 +396,8 @@ class CoupledSlider:
 
         def tangent(qt, vt, t):
             Ki = self._interface_tangent(last_if[0])
-            e = self._last_eval
+            # the step's own first evaluation (new time, predicted q) when there is one
+            e = self._pending if self._pending is not None else self._last_eval
             if self.tangent_kind == "film" and e is not None and e.get("sol") is not None:
                 if self._Jf is None or self._Jf_age >= self.tangent_every:
                     # the film sensitivity costs a flux evaluation with spacing derivatives and

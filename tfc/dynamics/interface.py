@@ -146,7 +146,8 @@ class InterfaceForces:
 
     ``p_elastic``/``p_asperity`` push the slider away from the disk, ``p_adhesion`` pulls it toward
     the disk (positive = attraction), ``tau_x``/``tau_y`` are the in-plane tractions on the slider
-    (friction + air shear). ``dp_dfh`` is ∂(p_asperity − p_adhesion)/∂FH (Pa/m) for the tangent.
+    (friction + air shear). ``dp_dfh`` is ∂(p_asperity − p_adhesion)/∂FH and ``dpc_dfh``
+    ∂p_asperity/∂FH (Pa/m, the compressive part that friction follows), for the tangent.
     """
 
     p_elastic: np.ndarray
@@ -164,6 +165,7 @@ class InterfaceForces:
     adhesion_force: float
     contact_cells: int
     dp_dfh: np.ndarray
+    dpc_dfh: np.ndarray
 
     @property
     def normal_traction(self) -> np.ndarray:
@@ -269,6 +271,7 @@ class InterfaceSolver:
             padh, dadh = a.stress, a.dstress
         else:
             padh, dadh = np.zeros(fh.shape), np.zeros(fh.shape)
+        dpc = dp
         dp = dp - dadh
         A = self.area
         fn = (pe + pa) * A                           # compressive normal force per cell (N)
@@ -284,4 +287,4 @@ class InterfaceSolver:
             tx, ty = tx + ax, ty + ay
         Fe, Fa, Fd = float(np.sum(pe * A)), float(np.sum(pa * A)), float(np.sum(padh * A))
         return InterfaceForces(pe, pa, padh, tx, ty, float(fx.sum()), float(fy.sum()), sx, sy,
-                               Fe + Fa, Fe, Fa, Fd, int(np.count_nonzero(pe > 0)), dp)
+                               Fe + Fa, Fe, Fa, Fd, int(np.count_nonzero(pe > 0)), dp, dpc)

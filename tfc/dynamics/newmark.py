@@ -246,10 +246,12 @@ class NewmarkIntegrator:
         a1, v1 = kin(q1)
         history: list = []
         jac = None
-        if p.solver != "newton" or self.tangent is not None:
-            jac = self._newton_matrix(q1, v1, t1, h)
         r = self.M @ a1 - self._f(q1, v1, t1)
         evals = 1
+        if p.solver != "newton" or self.tangent is not None:
+            # after the first evaluation: a tangent that depends on the evaluated state (the
+            # contact cells at the new time) is then that of the new time, not of the last step
+            jac = self._newton_matrix(q1, v1, t1, h)
         for it in range(1, p.max_iter + 1):
             if not np.all(np.isfinite(r)):
                 raise _StepFailed(history, "non-finite residual")
