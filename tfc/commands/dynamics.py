@@ -323,4 +323,8 @@ def _air_bearing_modes(slider) -> dict:
     out = fm.summary()
     for m, part in zip(out["modes"], fm.participation):
         m["participation"] = float(part)
+    for f, z in zip(fm.frequencies_hz, fm.damping_ratios):
+        if z < 0.0:
+            log.warning("air-bearing mode at %.1f kHz is linearly unstable (damping ratio %.4f): the "
+                        "flying state is self-excited at this grid", f * 1e-3, z)
     return out
