@@ -296,10 +296,13 @@ class StaticAirBearing:
         hf = sol.h_faces
         ff = self._flux_fn(hf, want_dh=True)(*self.net.gather(sol.P_int))
         C = self.net.sensitivity(ff, self.face_basis)
-        dP = -sol.lu.solve(C)
+        return self.force_weights(xp, yp) @ -sol.lu.solve(C)
+
+    def force_weights(self, xp: float, yp: float) -> np.ndarray:
+        """:math:`\\partial(F, M_p, M_r)/\\partial P` (3, n interior nodes) for the scaled pressure
+        P = p/p0, moments about (xp, yp) in the senses of :meth:`forces`."""
         w = self._area_int * self.cond.p0
-        G = np.stack([w, w * (xp - self._x_int), w * (yp - self._y_int)])
-        return G @ dP
+        return np.stack([w, w * (xp - self._x_int), w * (yp - self._y_int)])
 
     # ------------------------------------------------------------------------------------
     def _balance_setup(self, susp: SuspensionLoad, initial: Attitude | None):

@@ -110,8 +110,6 @@ class FilmLinearization:
     plane_basis: np.ndarray
     jacobian: Any
     sensitivity: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
     p0: float
 
     @property
@@ -123,12 +121,6 @@ class FilmLinearization:
     def squeeze(self) -> np.ndarray:
         r""":math:`A P^* B` (n, 3), the coefficient of :math:`\delta\dot q`."""
         return (self.area * self.P)[:, None] * self.plane_basis
-
-    def force_matrix(self, xp: float, yp: float) -> np.ndarray:
-        r""":math:`\partial(F, M_p, M_r)/\partial P` (3, n), moments about (xp, yp) in the
-        pitch-up/roll-up senses, :math:`M = \iint (p - p_0)(x_p - x)\,dA`."""
-        w = self.area * self.p0
-        return np.stack([w, w * (xp - self.x), w * (yp - self.y)])
 
 
 class TransientAirBearing:
@@ -411,8 +403,7 @@ class TransientAirBearing:
         C = ab.net.sensitivity(ff, ab.face_basis)
         C += (sol.c0 * self.area / sol.dt * P)[:, None] * self._plane_basis
         dP = -self._lu.solve(C)
-        w = self.area * ab.cond.p0
-        G = np.stack([w, w * (xp - ab._x_int), w * (yp - ab._y_int)])
+        G = ab.force_weights(xp, yp)
         return (G @ dP, dP) if return_dP else G @ dP
 
     # ------------------------------------------------------------------------------------
@@ -436,8 +427,7 @@ class TransientAirBearing:
         ff = ab._flux_fn(hf, want_dh=True)(*ab.net.gather(P))
         return FilmLinearization(P=P, area=self.area, spacing=self.cv_spacing(attitude, added_height),
                                  plane_basis=self._plane_basis, jacobian=ab.net.jacobian(ff).tocsr(),
-                                 sensitivity=ab.net.sensitivity(ff, ab.face_basis), x=ab._x_int, y=ab._y_int,
-                                 p0=ab.cond.p0)
+                                 sensitivity=ab.net.sensitivity(ff, ab.face_basis), p0=ab.cond.p0)
 
     # ------------------------------------------------------------------------------------
     def squeeze_damping(self, p: np.ndarray, attitude: Attitude, xp: float, yp: float,
@@ -466,10 +456,7 @@ class TransientAirBearing:
         lu = factorize(ab.net.jacobian(ff), "squeeze damping")
         dPs = -lu.solve(ab.net.sensitivity(ff, ab.face_basis))
         rhs = -self.area[:, None] * (hc[:, None] * dPs + P[:, None] * self._plane_basis)
-        dP = lu.solve(rhs)
-        w = self.area * ab.cond.p0
-        G = np.stack([w, w * (xp - ab._x_int), w * (yp - ab._y_int)])
-        return G @ dP
+        return ab.force_weights(xp, yp) @ lu.solve(rhs)
 
     def squeeze_source_pressure(self, p_init: np.ndarray, attitude: Attitude, rates: np.ndarray,
                                 added_height: np.ndarray | None = None) -> np.ndarray:

@@ -71,16 +71,23 @@ HISTORY_FIELDS = {
 }
 
 
+def mass_centre_maps(x_ref: float, y_ref: float, x_p: float, y_p: float, x_g: float, y_g: float
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """``(S, T)``: :math:`T = \\partial(h_{ref}, \\theta, \\varphi)/\\partial(z, \\theta, \\varphi)` with
+    :math:`h_{ref} = z + \\theta(x_g - x_{ref}) + \\varphi(y_g - y_{ref})` the spacing at
+    (x_ref, y_ref), and S the map of (F, M_p, M_r) about (x_p, y_p) to (F, M_θ, M_φ) about G,
+    :math:`M_G = M_p + F(x_g - x_p)`, since :math:`M = \\iint(p-p_0)(x_\\cdot - x)\\,dA`."""
+    T = np.array([[1.0, x_g - x_ref, y_g - y_ref], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    S = np.array([[1.0, 0.0, 0.0], [x_g - x_p, 1.0, 0.0], [y_g - y_p, 0.0, 1.0]])
+    return S, T
+
+
 def moments_to_mass_centre(J_ref: np.ndarray, x_ref: float, y_ref: float, x_p: float, y_p: float,
                            x_g: float, y_g: float) -> np.ndarray:
     """Move :math:`\\partial(F, M_p, M_r)/\\partial(h_{ref}, \\theta, \\varphi)` — spacing at
-    (x_ref, y_ref), moments about (x_p, y_p) in the pitch-up/roll-up senses — to G for both.
-
-    :math:`J_G = S\\,J_{ref}\\,T` with :math:`h_{ref} = z + \\theta(x_g - x_{ref}) + \\varphi(y_g - y_{ref})`
-    (T) and :math:`M_G = M_p + F(x_g - x_p)` (S), since :math:`M = \\iint(p-p_0)(x_\\cdot - x)\\,dA`.
-    """
-    T = np.array([[1.0, x_g - x_ref, y_g - y_ref], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
-    S = np.array([[1.0, 0.0, 0.0], [x_g - x_p, 1.0, 0.0], [y_g - y_p, 0.0, 1.0]])
+    (x_ref, y_ref), moments about (x_p, y_p) in the pitch-up/roll-up senses — to G for both:
+    :math:`J_G = S\\,J_{ref}\\,T` (:func:`mass_centre_maps`)."""
+    S, T = mass_centre_maps(x_ref, y_ref, x_p, y_p, x_g, y_g)
     return S @ np.asarray(J_ref, float) @ T
 
 
@@ -304,11 +311,10 @@ class CoupledSlider:
         b = self.body
         att = self.attitude(self.q_ref)
         lin = self.tr.linearization(self.p_ref, att, self.protrusion)
-        T = np.array([[1.0, b.x_g - self.ab.L, b.y_g - 0.5 * self.ab.W], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
-        to_g = np.array([[1.0, 0.0, 0.0], [b.x_g - self._xp, 1.0, 0.0], [b.y_g - self._yp, 0.0, 1.0]])
+        S, T = mass_centre_maps(self.ab.L, 0.5 * self.ab.W, self._xp, self._yp, b.x_g, b.y_g)
         M, C, K = self.eom.linearized()
         res = film_modal_analysis(lin, M[:3, :3], K[:3, :3], C[:3, :3], T,
-                                  to_g @ lin.force_matrix(self._xp, self._yp), **options)
+                                  S @ self.ab.force_weights(self._xp, self._yp), **options)
         g, k = self.grid, res.eigenvalues.size
         full = np.zeros(g.shape + (k,), complex)              # the Dirichlet boundary is ambient
         full[1:-1, 1:-1] = res.pressure_shapes.reshape(g.nx - 2, g.ny - 2, k)

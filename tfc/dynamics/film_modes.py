@@ -18,7 +18,7 @@ with q = (z, θ, φ) at the mass centre, T the map to the film's (h_TEC, θ, φ)
 (F, M_θ, M_φ) map about the mass centre and the suspension :math:`K_s, C_s`. The eigenvalues of
 this state matrix are those of the coupled run's semi-discrete system, so a small free
 oscillation of :class:`~tfc.dynamics.coupled.CoupledSlider` rings and decays at them (asserted in
-``tests/dynamics_coupled/test_film_modes.py`` at the real slider mass). All eigenvalues are
+``tests/dynamics_coupled/test_coupled_flat_disk.py`` at the real slider mass). All eigenvalues are
 computed for up to ``dense_limit`` states; above it, shift-invert Arnoldi at imaginary shifts
 one octave apart over ``band_hz``.
 
@@ -142,8 +142,8 @@ def film_modal_analysis(lin: FilmLinearization, M, K_s, C_s, T, G, *, n_modes: i
     # similarity scaling D⁻¹LD of the states (P ~ 1; q ~ the film spacing over the slider's
     # extents; v ~ q times the band's mid frequency): the blocks of L span 14 decades in SI,
     # which spoils the accuracy of the shift-invert solves; eigenvalues are unchanged
-    h = float(np.min(lin.spacing))
-    q_scale = h / np.array([1.0, np.ptp(lin.x) or 1.0, np.ptp(lin.y) or 1.0])[:nd]
+    extent = np.ptp(lin.plane_basis, axis=0)            # (0, L, W) of the film's (h, θ, φ)
+    q_scale = float(np.min(lin.spacing)) / np.where(extent > 0, extent, 1.0)[:nd]
     w_ref = 2 * math.pi * math.sqrt(band_hz[0] * band_hz[1])
     d = np.concatenate([np.ones(n), q_scale, q_scale * w_ref])
     Ls = (sp.diags(1.0 / d) @ L @ sp.diags(d)).tocsr()
