@@ -47,7 +47,7 @@ def test_command_writes_the_run_record(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     run = tmp_path / "res" / out["run_dir"].split("/")[-1]
     for f in ("history.csv", "history.npz", "history.png", "summary.json", "final_fields.npz",
-              "manifest.json", "config.toml", "track.png"):
+              "manifest.json", "config.toml", "track.png", "track_spectrum.csv"):
         assert (run / f).exists(), f
     summary = json.loads((run / "summary.json").read_text())
     st = summary["statistics"]
@@ -56,6 +56,9 @@ def test_command_writes_the_run_record(tmp_path, capsys):
     modes = summary["air_bearing_modes"]["modes"]       # the film eigen-analysis, lightly damped
     assert len(modes) == 3 and all(0 < m["damping_ratio"] < 0.5 and m["frequency_kHz"] > 10 for m in modes)
     assert "quasi_static_modes" in summary
+    assert summary["track"]["rms_nm"] > 0
+    spec = np.loadtxt(run / "track_spectrum.csv", delimiter=",", skiprows=1)
+    assert spec.shape[1] == 2 and np.all(np.isfinite(spec)) and spec[-1, 0] > spec[1, 0] > 0
     header = (run / "history.csv").read_text().splitlines()[0]
     assert header.startswith("t_us,fh_transducer_nm") and "contact_force_mN" in header
     assert out["steps"] == 30

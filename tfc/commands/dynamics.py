@@ -7,9 +7,10 @@ with it on a flat disk is the initial state; then the coupled 3-DOF (or 6-DOF) r
 (:class:`tfc.dynamics.coupled.CoupledSlider`) flies over the (moving) disk track with contact,
 adhesion, friction and air shear. The run record (kind ``dynamics``) holds ``history.csv`` /
 ``history.npz`` (time histories), ``spectra.csv`` (Welch spectra over the statistics window),
-``history.png``, ``spectra.png``, ``track.png`` (track disks), ``final_fields.npz`` and
-``summary.json`` (statistics: mean, 3σ, extremes of the transducer FH, minimum spacing, pitch,
-roll and the contact/friction forces over ``t >= stats_start_us``; spectral peaks; timings).
+``history.png``, ``spectra.png``, ``track.png`` and ``track_spectrum.csv`` (track disks: raw and
+burnished profiles and their PSDs), ``final_fields.npz`` and ``summary.json`` (statistics: mean,
+3σ, extremes of the transducer FH, minimum spacing, pitch, roll and the contact/friction forces
+over ``t >= stats_start_us``; spectral peaks; the track RMS; the air-bearing modes; timings).
 ``--json`` prints one object (run directory + headline). The runner is registered as the
 ``"dynamics"`` workflow in :data:`tfc.workflows.WORKFLOWS`.
 """
@@ -176,7 +177,7 @@ def build_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
 def run_dynamics_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
                           out_root: str | Path | None = None) -> WorkflowResult:
     """Run a ``workflow = "dynamics"`` document and write its run record."""
-    from ..io.plot_dynamics import plot_histories, plot_spectra, plot_track
+    from ..io.plot_dynamics import plot_histories, plot_spectra
     from ..io.records import RunRecord
 
     # validate everything that needs no solve before the record is created
@@ -209,13 +210,13 @@ def run_dynamics_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
             out = slider.run(setup.duration, setup.step, perturbation=q0, velocity=v0,
                              output_every=setup.output_every)
         with rec.stage("outputs"):
-            headline = _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_spectra,
-                                      plot_track)
+            headline = _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_spectra)
     return WorkflowResult(rec.path, headline)
 
 
-def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_spectra, plot_track) -> dict:
+def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_spectra) -> dict:
     from ..dynamics.coupled import HISTORY_FIELDS
+    from ._workflow import write_track_outputs
 
     h = out.history
     names, cols = [], []
@@ -273,16 +274,7 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
     if spectra:
         rec.save_figure("spectra.png", plot_spectra(spectra, title="Welch spectra (Hann)"))
     track = extras.get("track")
-    info: dict[str, Any] = {}
-    if track is not None:
-        raw = extras.get("track_raw")
-        prof = {"track": track.z * 1e9}
-        if raw is not None and raw is not track:
-            prof = {"raw": raw.z * 1e9, "burnished": track.z * 1e9}
-        step = max(1, track.n // 20000)
-        rec.save_figure("track.png", plot_track(track.xi[::step] * 1e3, {k: v[::step] for k, v in prof.items()},
-                                                title=track.name))
-        info["track"] = track.summary()
+    info: dict[str, Any] = write_track_outputs(rec, track, extras.get("track_raw")) if track is not None else {}
     run_summary = out.summary()
     summary = {"statistics": stats, "stats_start_us": setup.stats_start * 1e6, **peaks, "run": run_summary,
                "static": {"fh_nm": res.fh * 1e9, "transducer_fh_nm": (res.poi_fh[0] if res.poi_fh else res.fh) * 1e9,

@@ -61,7 +61,8 @@ def _print(result: WorkflowResult) -> None:
 def run_two_dof_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
                          out_root: str | Path | None = None) -> WorkflowResult:
     """Run a ``workflow = "two-dof"`` document and write its run record."""
-    from ..io.plot_dynamics import plot_histories, plot_spectra, plot_track
+    from ..io.plot_dynamics import plot_histories, plot_spectra
+    from ._workflow import write_track_outputs
     from ..io.records import RunRecord
 
     setup = parse_two_dof_table(doc.get("two_dof", {}), base_dir)
@@ -143,20 +144,7 @@ def run_two_dof_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
                     marks={"pad FH (nm)": [(d_s, "d_s"), (d_e, "d_e")]}))
             if spectra:
                 rec.save_figure("spectra.png", plot_spectra(spectra, title="Welch spectra (Hann)"))
-            track_info = {}
-            if track is not None:
-                track_info = {"track": track.summary()}
-                prof = {"burnished" if raw_track is not track else "track": track.z * 1e9}
-                if raw_track is not track:
-                    prof = {"raw": raw_track.z * 1e9, **prof}
-                    track_info["track_raw"] = raw_track.summary()
-                step = max(1, track.n // 20000)
-                rec.save_figure("track.png", plot_track(track.xi[::step] * 1e3,
-                                                        {k: v[::step] for k, v in prof.items()},
-                                                        title=track.name))
-                tsp = track.spectrum()
-                rec.write_csv("track_spectrum.csv", ["f_kHz", "psd_dB_re_nm2_Hz"],
-                              np.column_stack([tsp.f * 1e-3, tsp.db(1e-18)]))
+            track_info = write_track_outputs(rec, track, raw_track) if track is not None else {}
             summary = {"statistics": stats, **peaks, **check, "disk": disk.describe(), **track_info,
                        "parameters": setup.params.summary()}
             rec.write_json("summary.json", summary)
