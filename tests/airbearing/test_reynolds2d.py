@@ -44,7 +44,7 @@ def test_conservation_and_boundary_flux(two_rail_slider):
     g = graded_grid(s, 33, 33)
     ab = StaticAirBearing(s, g, cond, "fk-wb2")
     sol = ab.solve_pressure(Attitude(15e-9, 120e-6, 5e-6))
-    ff = ab._flux_fn(sol.h_faces)(*ab.net.gather(sol.P_int))
+    ff = ab.flux_function(sol.h_faces)(*ab.net.gather(sol.P_int))
     R = ab.net.residual(ff.F)
     w = ff.F * ab.net.length
     gross = np.abs(w).max()
@@ -65,7 +65,7 @@ def test_jacobian_matches_finite_differences(two_rail_slider):
         sol = ab.solve_pressure(Attitude(15e-9, 120e-6, 5e-6))
         rng = np.random.default_rng(1)
         P = sol.P_int * (1 + 0.1 * rng.standard_normal(ab.n))
-        flux = ab._flux_fn(sol.h_faces)
+        flux = ab.flux_function(sol.h_faces)
         J = ab.net.jacobian(flux(*ab.net.gather(P)))
         v = rng.standard_normal(ab.n)
         eps = 1e-6

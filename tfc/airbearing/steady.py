@@ -175,7 +175,7 @@ class StaticAirBearing:
         self.node_basis = np.stack([np.ones(X.size), (self.L - X).ravel(), (0.5 * self.W - Y).ravel()], axis=1)
         self.net = FluxNetwork(left, right, length, self.n)
         self.cv_area = g.cv_area
-        self._area_int = g.cv_area[1:-1, 1:-1].ravel()
+        self.area_interior = g.cv_area[1:-1, 1:-1].ravel()
         self._x_int = X[1:-1, 1:-1].ravel()
         self._y_int = Y[1:-1, 1:-1].ravel()
 
@@ -224,7 +224,7 @@ class StaticAirBearing:
         ay = (a[1:-1, :-1].ravel()[None, :] * (1 - t) + a[1:-1, 1:].ravel()[None, :] * t)
         return np.concatenate([ax, ay], axis=1)[:, None, :]
 
-    def _flux_fn(self, hf, want_dh: bool = False):
+    def flux_function(self, hf, want_dh: bool = False):
         """Face-flux closure for spacings ``hf`` (nf,) or (hf, h_seg) for series faces."""
         c = self.cond
         kw = dict(p0=c.p0, mu=c.viscosity, mean_free_path=c.mean_free_path, model=self.model)
@@ -268,7 +268,7 @@ class StaticAirBearing:
             P0 = np.ones(self.n)
         else:
             P0 = np.maximum(np.asarray(p_init, float)[1:-1, 1:-1].ravel() / self.cond.p0, 1e-3)
-        P, info, lu = newton_pressure(self.net, self._flux_fn(hf), P0, tol=self.tol if tol is None else tol,
+        P, info, lu = newton_pressure(self.net, self.flux_function(hf), P0, tol=self.tol if tol is None else tol,
                                       max_iter=self.max_newton, what="Reynolds pressure solve")
         p = np.full(self.grid.shape, self.cond.p0)
         p[1:-1, 1:-1] = P.reshape(self.grid.nx - 2, self.grid.ny - 2) * self.cond.p0
@@ -294,14 +294,14 @@ class StaticAirBearing:
         \\partial h_f/\\partial q` (exact derivative of the discrete equations).
         """
         hf = sol.h_faces
-        ff = self._flux_fn(hf, want_dh=True)(*self.net.gather(sol.P_int))
+        ff = self.flux_function(hf, want_dh=True)(*self.net.gather(sol.P_int))
         C = self.net.sensitivity(ff, self.face_basis)
         return self.force_weights(xp, yp) @ -sol.lu.solve(C)
 
     def force_weights(self, xp: float, yp: float) -> np.ndarray:
         """:math:`\\partial(F, M_p, M_r)/\\partial P` (3, n interior nodes) for the scaled pressure
         P = p/p0, moments about (xp, yp) in the senses of :meth:`forces`."""
-        w = self._area_int * self.cond.p0
+        w = self.area_interior * self.cond.p0
         return np.stack([w, w * (xp - self._x_int), w * (yp - self._y_int)])
 
     # ------------------------------------------------------------------------------------
@@ -440,7 +440,7 @@ class StaticAirBearing:
         """
         F0 = scale[0]
         p0 = self.cond.p0
-        w = self._area_int * p0
+        w = self.area_interior * p0
         Gu = np.stack([w, w * (xp - self._x_int), w * (yp - self._y_int)])
         G = Gu / scale[:, None]
         P = sol.P_int.copy()
@@ -456,7 +456,7 @@ class StaticAirBearing:
                 if hs.size:
                     check_spacing(hs, hist, " (face sub-cell)")
                 hf = (hf, hs)
-            ff = self._flux_fn(hf, want_dh=True)(*self.net.gather(Pv))
+            ff = self.flux_function(hf, want_dh=True)(*self.net.gather(Pv))
             R = self.net.residual(ff.F)
             tp, tr, _, _ = susp.torques(qv[1], qv[2])
             E = (Gu @ (Pv - 1.0) + np.array([-F0, tp, tr])) / scale

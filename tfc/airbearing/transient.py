@@ -173,7 +173,7 @@ class TransientAirBearing:
         ys = _sub_midpoints(g.y_faces[:-1], g.y_faces[1:], n_sub)
         off_cv = _offset_tensor(static.slider, xs, ys).reshape(g.nx, n_sub, g.ny, n_sub).mean(axis=(1, 3))
         self.offset_cv = off_cv[1:-1, 1:-1].ravel()
-        self.area = static._area_int
+        self.area = static.area_interior
         self._plane_basis = static.node_basis.reshape(g.nx, g.ny, 3)[1:-1, 1:-1].reshape(-1, 3)
         self._diag_idx = self._diag_positions()
         self._lu = None
@@ -233,7 +233,7 @@ class TransientAirBearing:
 
     def residual_parts(self, P: np.ndarray, hf: np.ndarray, want_dh: bool = False):
         ab = self.ab
-        ff = ab._flux_fn(hf, want_dh)(*ab.net.gather(P))
+        ff = ab.flux_function(hf, want_dh)(*ab.net.gather(P))
         return ff, ab.net.residual(ff.F)
 
     def _factor(self, ff, diag: np.ndarray, history: list, t: float):
@@ -399,7 +399,7 @@ class TransientAirBearing:
         ab = self.ab
         P = sol.state.P
         hf = self.face_spacing(attitude, added_height)
-        ff = ab._flux_fn(hf, want_dh=True)(*ab.net.gather(P))
+        ff = ab.flux_function(hf, want_dh=True)(*ab.net.gather(P))
         C = ab.net.sensitivity(ff, ab.face_basis)
         C += (sol.c0 * self.area / sol.dt * P)[:, None] * self._plane_basis
         dP = -self._lu.solve(C)
@@ -424,7 +424,7 @@ class TransientAirBearing:
         ab = self.ab
         P = np.asarray(p, float)[1:-1, 1:-1].ravel() / ab.cond.p0
         hf = self.face_spacing(attitude, added_height)
-        ff = ab._flux_fn(hf, want_dh=True)(*ab.net.gather(P))
+        ff = ab.flux_function(hf, want_dh=True)(*ab.net.gather(P))
         return FilmLinearization(P=P, area=self.area, spacing=self.cv_spacing(attitude, added_height),
                                  plane_basis=self._plane_basis, jacobian=ab.net.jacobian(ff).tocsr(),
                                  sensitivity=ab.net.sensitivity(ff, ab.face_basis), p0=ab.cond.p0)
@@ -452,7 +452,7 @@ class TransientAirBearing:
         P = np.asarray(p, float)[1:-1, 1:-1].ravel() / ab.cond.p0
         hf = self.face_spacing(attitude, added_height)
         hc = self.cv_spacing(attitude, added_height)
-        ff = ab._flux_fn(hf, want_dh=True)(*ab.net.gather(P))
+        ff = ab.flux_function(hf, want_dh=True)(*ab.net.gather(P))
         lu = factorize(ab.net.jacobian(ff), "squeeze damping")
         dPs = -lu.solve(ab.net.sensitivity(ff, ab.face_basis))
         rhs = -self.area[:, None] * (hc[:, None] * dPs + P[:, None] * self._plane_basis)
