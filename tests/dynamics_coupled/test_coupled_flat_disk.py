@@ -161,6 +161,23 @@ def test_film_modes_reduce_to_the_quasi_static_modes_for_a_heavy_body(mtp_static
     assert np.allclose(sparse.eigenvalues, fm.eigenvalues, rtol=1e-8)
 
 
+def test_six_dof_film_modes_keep_the_air_bearing_modes(mtp_static):
+    """The in-plane coordinates of the 6-DOF slider couple to the film only through the
+    suspension; with the Table 5.1 springs (no in-plane coupling) the air-bearing modes are the
+    3-DOF ones and carry no in-plane motion."""
+    pb, ab, res = mtp_static
+    t51 = Suspension.table_5_1()
+    springs = dict(k_z=t51.k_z, c_z=t51.c_z, k_pitch=t51.k_pitch, k_roll=t51.k_roll, c_pitch=t51.c_pitch,
+                   c_roll=t51.c_roll)
+    three = _slider(pb, ab, res, **springs).film_modes()
+    cs6 = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension, **springs), pb.suspension,
+                        None, ndof=6)
+    cs6.reference_from_static(res)
+    six = cs6.film_modes()
+    assert np.allclose(six.eigenvalues, three.eigenvalues, rtol=1e-9)
+    assert np.max(np.abs(six.shapes[3:])) < 1e-9
+
+
 def test_linearized_air_bearing_at_the_mass_centre(mtp_static):
     """Vertical damping and the direct stiffnesses are positive; moving the matrices to G is
     the congruence J_G = S J T (checked against a direct finite difference of the static

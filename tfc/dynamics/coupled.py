@@ -304,17 +304,21 @@ class CoupledSlider:
 
     def film_modes(self, **options) -> FilmModalResult:
         """Air-bearing modes of the slider on its compressible film about the reference
-        (:func:`~tfc.dynamics.film_modes.film_modal_analysis`; options as there): the
-        out-of-plane coordinates (z, θ, φ) with the suspension, the film's linearized state
-        equation and no contact. These are the modes a small free oscillation of :meth:`run` shows
+        (:func:`~tfc.dynamics.film_modes.film_modal_analysis`; options as there): the slider's
+        coordinates with the suspension (the in-plane ones of the 6-DOF slider couple through
+        it), the film's linearized state equation and no contact. These are the modes a small free oscillation of :meth:`run` shows
         at the real slider mass. ``pressure_shapes`` are on the grid, (nx, ny, nmodes), Pa."""
         b = self.body
         att = self.attitude(self.q_ref)
         lin = self.tr.linearization(self.p_ref, att, self.protrusion)
         S, T = mass_centre_maps(self.ab.L, 0.5 * self.ab.W, self._xp, self._yp, b.x_g, b.y_g)
         M, C, K = self.eom.linearized()
-        res = film_modal_analysis(lin, M[:3, :3], K[:3, :3], C[:3, :3], T,
-                                  S @ self.ab.force_weights(self._xp, self._yp), **options)
+        nd = self.ndof                      # in-plane DOFs: through the suspension only
+        T_q = np.zeros((3, nd))
+        T_q[:, :3] = T
+        G = np.zeros((nd, lin.P.size))
+        G[:3] = S @ self.ab.force_weights(self._xp, self._yp)
+        res = film_modal_analysis(lin, M, K, C, T_q, G, **options)
         g, k = self.grid, res.eigenvalues.size
         full = np.zeros(g.shape + (k,), complex)              # the Dirichlet boundary is ambient
         full[1:-1, 1:-1] = res.pressure_shapes.reshape(g.nx - 2, g.ny - 2, k)

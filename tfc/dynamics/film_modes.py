@@ -122,7 +122,8 @@ def film_modal_analysis(lin: FilmLinearization, M, K_s, C_s, T, G, *, n_modes: i
     lin : FilmLinearization
         The film linearized about the flying state.
     M, K_s, C_s : (nd, nd)
-        Mass and suspension stiffness/damping of the out-of-plane coordinates (z, θ, φ) at G.
+        Mass and suspension stiffness/damping (with the inertial terms) of the slider's
+        coordinates (z, θ, φ at G, and x, y, yaw for nd = 6).
     T : (3, nd)
         :math:`\\partial(h_{TEC}, \\theta, \\varphi)/\\partial q`.
     G : (nd, n)
@@ -143,7 +144,9 @@ def film_modal_analysis(lin: FilmLinearization, M, K_s, C_s, T, G, *, n_modes: i
     # extents; v ~ q times the band's mid frequency): the blocks of L span 14 decades in SI,
     # which spoils the accuracy of the shift-invert solves; eigenvalues are unchanged
     extent = np.ptp(lin.plane_basis, axis=0)            # (0, L, W) of the film's (h, θ, φ)
-    q_scale = float(np.min(lin.spacing)) / np.where(extent > 0, extent, 1.0)[:nd]
+    extent = np.where(extent > 0, extent, 1.0)
+    # 6-DOF: in-plane x, y (m) and yaw (rad, over the larger extent)
+    q_scale = float(np.min(lin.spacing)) / np.concatenate([extent, [1.0, 1.0, extent.max()]])[:nd]
     w_ref = 2 * math.pi * math.sqrt(band_hz[0] * band_hz[1])
     d = np.concatenate([np.ones(n), q_scale, q_scale * w_ref])
     Ls = (sp.diags(1.0 / d) @ L @ sp.diags(d)).tocsr()
