@@ -112,7 +112,7 @@ def _eigen(L: sp.csr_matrix, n: int, dense_limit: int, band_hz: tuple[float, flo
 
 
 def film_modal_analysis(lin: FilmLinearization, M, K_s, C_s, T, G, *, n_modes: int = 3,
-                        max_damping_ratio: float = 0.5, dense_limit: int = 3000,
+                        max_damping_ratio: float = 0.5, dense_limit: int = 1000,
                         band_hz: tuple[float, float] = (3e4, 2e6), per_shift: int = 6,
                         tol: float = 1e-10) -> FilmModalResult:
     """Air-bearing modes of the slider + compressible film (module doc).
