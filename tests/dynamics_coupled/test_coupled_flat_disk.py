@@ -163,19 +163,29 @@ def test_film_modes_reduce_to_the_quasi_static_modes_for_a_heavy_body(mtp_static
 
 def test_six_dof_film_modes_keep_the_air_bearing_modes(mtp_static):
     """The in-plane coordinates of the 6-DOF slider couple to the film only through the
-    suspension; with the Table 5.1 springs (no in-plane coupling) the air-bearing modes are the
-    3-DOF ones and carry no in-plane motion."""
+    suspension. Without in-plane springs the air-bearing modes are the 3-DOF ones and carry no
+    in-plane motion; with the Table 5.1 in-plane springs the suspension modes (observed 7.58 and
+    7.97 kHz, participation 1.0) are reported besides them, and the air-bearing modes move by
+    < 0.1 %."""
     pb, ab, res = mtp_static
     t51 = Suspension.table_5_1()
     springs = dict(k_z=t51.k_z, c_z=t51.c_z, k_pitch=t51.k_pitch, k_roll=t51.k_roll, c_pitch=t51.c_pitch,
                    c_roll=t51.c_roll)
     three = _slider(pb, ab, res, **springs).film_modes()
-    cs6 = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension, **springs), pb.suspension,
-                        None, ndof=6)
-    cs6.reference_from_static(res)
-    six = cs6.film_modes()
-    assert np.allclose(six.eigenvalues, three.eigenvalues, rtol=1e-9)
-    assert np.max(np.abs(six.shapes[3:])) < 1e-9
+
+    def six(**extra):
+        cs6 = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension, **springs, **extra),
+                            pb.suspension, None, ndof=6)
+        cs6.reference_from_static(res)
+        return cs6.film_modes()
+
+    free = six()
+    assert np.allclose(free.eigenvalues, three.eigenvalues, rtol=1e-9)
+    assert np.max(np.abs(free.shapes[3:])) < 1e-9
+    held = six(k_x=t51.k_x, k_y=t51.k_y, k_yaw=t51.k_yaw, c_x=t51.c_x, c_y=t51.c_y, c_yaw=t51.c_yaw)
+    inplane = held.participation > 0.9
+    assert inplane.any() and np.all(held.frequencies_hz[inplane] < 30e3)
+    assert np.allclose(held.frequencies_hz[~inplane], three.frequencies_hz, rtol=0.01)
 
 
 def test_linearized_air_bearing_at_the_mass_centre(mtp_static):

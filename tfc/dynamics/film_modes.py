@@ -22,11 +22,12 @@ oscillation of :class:`~tfc.dynamics.coupled.CoupledSlider` rings and decays at 
 computed for up to ``dense_limit`` states; above it, shift-invert Arnoldi at imaginary shifts
 one octave apart over ``band_hz``.
 
-The air-bearing (structural) modes are the oscillatory eigenvalues with damping ratio below
+The slider (air-bearing) modes are the oscillatory eigenvalues with damping ratio below
 ``max_damping_ratio`` whose *participation* — the share of the slider's motion in the film-mass
 change of the mode, :math:`\\|B T\\delta q\\|^2 / (\\|B T\\delta q\\|^2 + \\|\\bar h\\,\\delta P/P^*\\|^2)`
 (RMS over the control volumes) — is largest; the rest are film modes (pressure relaxing through
-the film with the slider nearly at rest).
+the film with the slider nearly at rest). The 6-DOF slider's in-plane (suspension) modes, whose
+in-plane displacement exceeds their spacing change, are reported besides them.
 """
 from __future__ import annotations
 
@@ -129,7 +130,8 @@ def film_modal_analysis(lin: FilmLinearization, M, K_s, C_s, T, G, *, n_modes: i
     G : (nd, n)
         Generalized air force per scaled pressure :math:`\\partial Q/\\partial P`.
     n_modes : int
-        Air-bearing modes to report (the most participating oscillatory eigenvalues).
+        Air-bearing modes to report (the most participating candidates); for nd = 6 the in-plane
+        (suspension) modes are reported besides them.
     max_damping_ratio : float
         Oscillatory eigenvalues with a larger damping ratio are not candidates.
     dense_limit : int
@@ -159,7 +161,15 @@ def film_modal_analysis(lin: FilmLinearization, M, K_s, C_s, T, G, *, n_modes: i
     a = np.mean(np.abs(lin.plane_basis @ (np.asarray(T, float) @ Vq)) ** 2, axis=0)
     b = np.mean(np.abs((lin.spacing / lin.P)[:, None] * Vp) ** 2, axis=0)
     part = np.divide(a, a + b, out=np.zeros_like(a), where=(a + b) > 0)
-    top = np.argsort(-part)[:n_modes]
+    # 6-DOF: modes whose in-plane displacement (yaw × the larger extent) exceeds the out-of-plane
+    # spacing change are suspension (in-plane) modes, reported besides the air-bearing ones
+    inplane = np.zeros(cand.size, bool)
+    if nd > 3:
+        a_in = np.sum(np.abs(Vq[3:] * np.array([1.0, 1.0, extent.max()])[:nd - 3, None]) ** 2, axis=0)
+        inplane = a_in > a
+        part = np.where(inplane, a_in / (a_in + b), part)
+    ab_modes = np.flatnonzero(~inplane)
+    top = np.concatenate([ab_modes[np.argsort(-part[ab_modes])][:n_modes], np.flatnonzero(inplane)])
     keep, keep_part = cand[top], part[top]
     order = np.argsort(np.abs(lam[keep]))
     keep, keep_part = keep[order], keep_part[order]
