@@ -147,8 +147,9 @@ def film_modal_analysis(lin: FilmLinearization, M, K_s, C_s, T, G, *, n_modes: i
     # which spoils the accuracy of the shift-invert solves; eigenvalues are unchanged
     extent = np.ptp(lin.plane_basis, axis=0)            # (0, L, W) of the film's (h, θ, φ)
     extent = np.where(extent > 0, extent, 1.0)
-    # 6-DOF: in-plane x, y (m) and yaw (rad, over the larger extent)
-    q_scale = float(np.min(lin.spacing)) / np.concatenate([extent, [1.0, 1.0, extent.max()]])[:nd]
+    # 6-DOF: in-plane x, y (m) and yaw (rad), the latter as a displacement over the larger extent
+    inplane_length = np.array([1.0, 1.0, extent.max()])[:max(nd - 3, 0)]
+    q_scale = float(np.min(lin.spacing)) / np.concatenate([extent, inplane_length])[:nd]
     w_ref = 2 * math.pi * math.sqrt(band_hz[0] * band_hz[1])
     d = np.concatenate([np.ones(n), q_scale, q_scale * w_ref])
     Ls = (sp.diags(1.0 / d) @ L @ sp.diags(d)).tocsr()
@@ -161,11 +162,11 @@ def film_modal_analysis(lin: FilmLinearization, M, K_s, C_s, T, G, *, n_modes: i
     a = np.mean(np.abs(lin.plane_basis @ (np.asarray(T, float) @ Vq)) ** 2, axis=0)
     b = np.mean(np.abs((lin.spacing / lin.P)[:, None] * Vp) ** 2, axis=0)
     part = np.divide(a, a + b, out=np.zeros_like(a), where=(a + b) > 0)
-    # 6-DOF: modes whose in-plane displacement (yaw × the larger extent) exceeds the out-of-plane
-    # spacing change are suspension (in-plane) modes, reported besides the air-bearing ones
+    # 6-DOF: modes whose in-plane displacement exceeds the out-of-plane spacing change are
+    # suspension (in-plane) modes, reported besides the air-bearing ones
     inplane = np.zeros(cand.size, bool)
     if nd > 3:
-        a_in = np.sum(np.abs(Vq[3:] * np.array([1.0, 1.0, extent.max()])[:nd - 3, None]) ** 2, axis=0)
+        a_in = np.sum(np.abs(Vq[3:] * inplane_length[:, None]) ** 2, axis=0)
         inplane = a_in > a
         part = np.where(inplane, a_in / (a_in + b), part)
     ab_modes = np.flatnonzero(~inplane)
