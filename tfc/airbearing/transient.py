@@ -448,15 +448,11 @@ class TransientAirBearing:
         in the tests against the out-of-phase force of slow prescribed oscillations of the full
         transient solver. Negative diagonal entries mean a force opposing the motion.
         """
-        ab = self.ab
-        P = np.asarray(p, float)[1:-1, 1:-1].ravel() / ab.cond.p0
-        hf = self.face_spacing(attitude, added_height)
-        hc = self.cv_spacing(attitude, added_height)
-        ff = ab.flux_function(hf, want_dh=True)(*ab.net.gather(P))
-        lu = factorize(ab.net.jacobian(ff), "squeeze damping")
-        dPs = -lu.solve(ab.net.sensitivity(ff, ab.face_basis))
-        rhs = -self.area[:, None] * (hc[:, None] * dPs + P[:, None] * self._plane_basis)
-        return ab.force_weights(xp, yp) @ lu.solve(rhs)
+        lin = self.linearization(p, attitude, added_height)
+        lu = factorize(lin.jacobian, "squeeze damping")
+        dPs = -lu.solve(lin.sensitivity)
+        rhs = -(lin.capacity[:, None] * dPs + lin.squeeze)
+        return self.ab.force_weights(xp, yp) @ lu.solve(rhs)
 
     def squeeze_source_pressure(self, p_init: np.ndarray, attitude: Attitude, rates: np.ndarray,
                                 added_height: np.ndarray | None = None) -> np.ndarray:
