@@ -207,3 +207,64 @@ class PathValues(Mapping):
 
     def __len__(self) -> int:
         return len(self._items())
+
+
+@dataclass
+class ScanCrossing:
+    """Where a dense power scan crosses the threshold (:func:`scan_crossing`).
+
+    Attributes
+    ----------
+    power : float | None
+        Crossing power (W): linear interpolation of ``measure`` between the last scan point above
+        the threshold and the first one at or below it; ``None`` when the flying branch ends
+        (crash after halving) above the threshold.
+    last_flying : float
+        Largest converged power of the scan above the threshold (W), whose value is
+        ``last_value`` (m).
+    ended_by : str
+        ``"crossing"`` or the failure reason at the branch end (``"crash"``, ``"no convergence"``).
+    points : list of (power W, value m)
+        Every converged point of the scan (the continuation's intermediate ones included).
+    """
+
+    power: float | None
+    last_flying: float
+    last_value: float
+    ended_by: str
+    points: list
+
+
+def scan_crossing(path: PowerPath, step: float, max_power: float, measure: Callable[[Any], float],
+                  threshold: float = 0.0) -> ScanCrossing:
+    """Dense power scan ``0, step, 2·step, …`` along ``path`` (each point from the previous one,
+    halving on a crash) until ``measure`` reaches ``threshold`` or the branch ends: the reference
+    a touch-down search is checked against (issue #13 verification).
+
+    The crossing is interpolated linearly in power between the two scan points that bracket
+    it; near a branch end the continuation's halved steps are scan points too, so the last
+    interval there is as fine as ``path.min_step``.
+    """
+    if not step > 0:
+        raise ValueError(f"step must be > 0, got {step!r}")
+    ended_by = "crossing"
+    k = 0
+    while True:
+        P = min(k * step, max_power)
+        try:
+            pt = path.solve(P)
+        except PowerUnreachableError as exc:
+            ended_by = exc.reason
+            break
+        if measure(pt) <= threshold or P >= max_power:
+            break
+        k += 1
+    pts = sorted((q, float(measure(p))) for q, p in path.points.items())
+    crossing = None
+    for (p0, v0), (p1, v1) in zip(pts, pts[1:]):
+        if v0 > threshold >= v1:
+            crossing = p0 + (v0 - threshold) * (p1 - p0) / (v0 - v1)
+            break
+    above = [(q, v) for q, v in pts if v > threshold]
+    last = above[-1] if above else pts[-1]
+    return ScanCrossing(crossing, last[0], last[1], ended_by if crossing is None else "crossing", pts)

@@ -1,0 +1,91 @@
+"""Touch-down search against a dense power scan (issue #13 verification).
+
+On the quick start (``workflows/touchdown_femto.toml``, its sweep and search settings) at the
+given air-bearing grid: the touch-down search's power, its minimum spacing and cost, then a dense
+power scan (fixed step from 0 mW, each point continued from the previous one, halving at the
+branch end) and where it crosses the threshold. Prints one JSON line per figure.
+
+    python benchmarks/touchdown_search.py --grid 129
+    python benchmarks/touchdown_search.py --grid 193 --scan-step 5
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def emit(name, value, unit, **extra):
+    print(json.dumps({"name": name, "value": value, "unit": unit, **extra}), flush=True)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--workflow", default=str(ROOT / "workflows" / "touchdown_femto.toml"))
+    ap.add_argument("--grid", type=int, default=193)
+    ap.add_argument("--mesh-resolution", type=float, default=None, help="default: the workflow's")
+    ap.add_argument("--scan-step", type=float, default=5.0, help="dense scan step (mW)")
+    ap.add_argument("--no-scan", action="store_true")
+    ap.add_argument("--log", action="store_true", help="log the search and scan steps to stderr")
+    a = ap.parse_args()
+    if a.log:
+        import logging
+
+        logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S")
+
+    from tfc.config.loader import validate_table
+    from tfc.coupling.continuation import PowerPath, scan_crossing
+    from tfc.coupling.loop import CoupledTFC
+    from tfc.workflows.base import load_workflow
+    from tfc.workflows.cases import workflow_case
+    from tfc.workflows.touchdown import PROTOCOL, run_touchdown
+
+    doc, base = load_workflow(a.workflow)
+    ov = dict(doc.get("overrides") or {})
+    ov["solver.grid_nx"] = ov["solver.grid_ny"] = a.grid
+    if a.mesh_resolution is not None:
+        ov["body.overrides"] = {**ov.get("body.overrides", {}), "mesh_resolution": a.mesh_resolution}
+    doc["overrides"] = ov
+    case = workflow_case(doc, base)
+    _, proto = validate_table(PROTOCOL, doc.get("touchdown", {}))
+    model = CoupledTFC(case)
+    tags = {"grid": model.grid.describe(), "fe_dofs": model.body.dofs, "workflow": Path(a.workflow).name}
+    threshold = proto.threshold * 1e9
+
+    w0, c0 = time.perf_counter(), time.process_time()
+    out = run_touchdown(case, proto, model)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    td = out.touchdown_point
+    P_td = out.touchdown_power * 1e3
+    s_td = td.static.min_spacing * 1e9
+    emit("search_touchdown_power", round(P_td, 4), "mW", termination=out.search.get("termination"), **tags)
+    emit("search_min_spacing", round(s_td, 4), "nm", threshold_nm=threshold, **tags)
+    emit("search_coupled_solves", out.search.get("coupled_solves"), "solves", **tags)
+    emit("search_wall", round(wall, 1), "s", cpu_s=round(cpu, 1), **tags)
+    if a.no_scan:
+        return
+
+    path = PowerPath(model, min_step=0.5 * proto.tolerance)
+    w0, c0 = time.perf_counter(), time.process_time()
+    scan = scan_crossing(path, a.scan_step * 1e-3, proto.max_power, lambda p: p.static.min_spacing,
+                         proto.threshold)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    ref = scan.power if scan.power is not None else scan.last_flying
+    emit("scan_reference_power", round(ref * 1e3, 4), "mW", ended_by=scan.ended_by,
+         last_flying_mW=round(scan.last_flying * 1e3, 4), last_min_spacing_nm=round(scan.last_value * 1e9, 4),
+         step_mW=a.scan_step, **tags)
+    from tfc.coupling.resolution import quantities
+
+    curve = [[round(q * 1e3, 4)] + [round(v, 4) for v in quantities(path.points[q]).values()]
+             for q, _ in scan.points]
+    emit("scan_curve", curve, "mW," + ",".join(quantities(td)), **tags)
+    emit("scan_wall", round(wall, 1), "s", cpu_s=round(cpu, 1), solves=path.solves, **tags)
+    emit("search_vs_scan", round(100.0 * (P_td - ref * 1e3) / (ref * 1e3), 3), "%", **tags)
+    emit("search_spacing_above_threshold", round(s_td - threshold, 4), "nm", limit_nm=0.05, **tags)
+
+
+if __name__ == "__main__":
+    main()
