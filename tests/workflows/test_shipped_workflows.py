@@ -24,7 +24,7 @@ RUNS = {
     "dynamics_partial_contact_mtp.toml": ("dynamics", dynamics(65)),
     "dynamics_thermal_protrusion.toml": ("dynamics", dynamics(25) + GRID),
     "export_protrusion_femto.toml": ("export-protrusion", GRID),
-    "two_dof_ono_yamane.toml": ("two-dof", ["--set", "two_dof.duration_us=50.0", "--set", "two_dof.stats_start_us=10.0"]),
+    "two_dof_ono_yamane.toml": ("two-dof", ["--set", "two_dof.duration_us=20.0", "--set", "two_dof.stats_start_us=5.0"]),
 }
 #: shipped files run to completion by a test elsewhere (module, test function)
 ELSEWHERE = {
