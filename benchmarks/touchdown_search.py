@@ -28,6 +28,9 @@ def main() -> None:
     ap.add_argument("--grid", type=int, default=193)
     ap.add_argument("--mesh-resolution", type=float, default=None, help="default: the workflow's")
     ap.add_argument("--scan-step", type=float, default=5.0, help="dense scan step (mW)")
+    ap.add_argument("--threshold", type=float, default=None, help="threshold_nm (default: the workflow's)")
+    ap.add_argument("--tolerance", type=float, default=None, help="tolerance_mW (default: the workflow's)")
+    ap.add_argument("--grid-check", action="store_true", help="also the workflow's grid-error estimate")
     ap.add_argument("--no-scan", action="store_true")
     ap.add_argument("--log", action="store_true", help="log the search and scan steps to stderr")
     a = ap.parse_args()
@@ -50,7 +53,12 @@ def main() -> None:
         ov["body.overrides"] = {**ov.get("body.overrides", {}), "mesh_resolution": a.mesh_resolution}
     doc["overrides"] = ov
     case = workflow_case(doc, base)
-    _, proto = validate_table(PROTOCOL, doc.get("touchdown", {}))
+    td_doc = dict(doc.get("touchdown", {}))
+    if a.threshold is not None:
+        td_doc["threshold_nm"] = a.threshold
+    if a.tolerance is not None:
+        td_doc["tolerance_mW"] = a.tolerance
+    _, proto = validate_table(PROTOCOL, td_doc)
     model = CoupledTFC(case)
     tags = {"grid": model.grid.describe(), "fe_dofs": model.body.dofs, "workflow": Path(a.workflow).name}
     threshold = proto.threshold * 1e9
@@ -65,6 +73,17 @@ def main() -> None:
     emit("search_min_spacing", round(s_td, 4), "nm", threshold_nm=threshold, **tags)
     emit("search_coupled_solves", out.search.get("coupled_solves"), "solves", **tags)
     emit("search_wall", round(wall, 1), "s", cpu_s=round(cpu, 1), **tags)
+    if a.grid_check:
+        from tfc.coupling.resolution import GridCheck
+        from tfc.workflows.coupled_outputs import metric_rows, touchdown_grid_check
+
+        w0, c0 = time.perf_counter(), time.process_time()
+        grid = touchdown_grid_check(GridCheck.from_case(model), out, metric_rows(model, out.points),
+                                    proto.tolerance * 1e3)
+        emit("grid_error_touchdown_power", grid and grid["touchdown_power_error_mW"], "mW",
+             at_power_mW=grid and grid["power_mW"], error_min_spacing_nm=grid and grid["error_min_spacing_nm"],
+             error_fh_transducer_nm=grid and grid["error_fh_transducer_nm"],
+             wall_s=round(time.perf_counter() - w0, 1), cpu_s=round(time.process_time() - c0, 1), **tags)
     if a.no_scan:
         return
 

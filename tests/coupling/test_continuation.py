@@ -107,3 +107,23 @@ def test_steps_shrink_toward_the_end_of_the_branch():
         path.solve(0.05)
     # the last converged power is within two minimum steps of the end of the branch
     assert 0.0432 - 1e-4 <= e.value.reached <= 0.0432 < e.value.failed_power <= 0.0432 + 1e-4
+
+
+def test_scan_crossing_refines_the_crossing_interval():
+    """A convex spacing curve s(P) = 10 nm · exp(−P/30 mW): its 1 nm crossing at 30 ln 10 mW
+    = 69.08 mW; a 10 mW scan refined 5× interpolates it to the chord error of a 2 mW interval."""
+    import math
+
+    from tfc.coupling.continuation import scan_crossing
+
+    path = PowerPath(_Model(reach=0.011, end=1.0))
+    s = lambda pt: 10e-9 * math.exp(-pt.power / 0.030)   # noqa: E731
+    exact = 0.030 * math.log(10.0)
+    coarse = scan_crossing(PowerPath(_Model(reach=0.011, end=1.0)), 0.010, 0.2, s, 1e-9, refine=1)
+    fine = scan_crossing(path, 0.010, 0.2, s, 1e-9)
+    assert coarse.ended_by == fine.ended_by == "crossing"
+    assert abs(fine.power - exact) < 0.2 * abs(coarse.power - exact) and abs(fine.power - exact) < 2e-5
+    assert sorted(path.points) == pytest.approx(sorted([0.01 * k for k in range(8)] + [0.062, 0.064, 0.066, 0.068]))
+    # a branch that ends above the threshold: no crossing, the last flying power is reported
+    end = scan_crossing(PowerPath(_Model(reach=0.011, end=0.045), min_step=1e-4), 0.010, 0.2, s, 1e-9)
+    assert end.power is None and end.ended_by == "crash" and 0.044 < end.last_flying <= 0.045

@@ -58,3 +58,12 @@ def test_an_unavailable_fe_companion_leaves_the_air_bearing_difference_error():
     for e in (a, b):
         e["body"] = {"discretization": None, "unavailable": "aspect limit"}
     assert difference_error(a, b) == pytest.approx(0.01)
+
+
+def test_a_component_order_overrides_the_common_one():
+    # the FE companion at order 2 (grid_check_order_body): a 0.01 nm change of the difference,
+    # ratio 1.5 -> 0.01 / (1.5² - 1) = 0.008 nm (0.02 at order 1); the air-bearing part is 0
+    a, b = _est(6.98, 7.33, 7.10), _est(6.79, 7.14, 6.90)
+    for e in (a, b):
+        e["body"]["order"] = 2.0
+    assert difference_error(a, b) == pytest.approx(0.01 / 1.25)

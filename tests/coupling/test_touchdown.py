@@ -164,3 +164,19 @@ def test_crash_far_above_the_threshold_is_crash_after_halving():
     res = find_touchdown(f, 0.0, 0.15, tol=1e-4, value_tol=0.05e-9)
     assert res.termination == "crash-after-halving"
     assert res.power <= 0.05 and res.value == pytest.approx(linear(res.power))
+
+
+def test_bracketing_stops_at_a_flying_power_within_the_value_tolerance():
+    """A slowly closing branch that ends by a crash just past its crossing (the quick start's
+    last 0.4 nm): the expansion reaches a flying power 0.03 nm above the threshold and stops
+    there instead of stepping past it into crashes."""
+    def f(p):
+        if p > 0.121:
+            raise CrashError("touched")
+        return 0.03e-9 + 0.5e-9 * (0.120 - p) / 0.030
+
+    g = Counted(f)
+    res = find_touchdown(g, 0.060, 0.090, value_tol=0.05e-9, tol=1e-4)
+    assert res.power == pytest.approx(0.120) and res.value == pytest.approx(0.03e-9)
+    assert res.termination == "crossing" and max(g.calls) == pytest.approx(0.120)
+    assert res.bracket == (res.power, res.power)

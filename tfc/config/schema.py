@@ -286,6 +286,9 @@ COUPLING = Section("coupling", "The static TFC loop: air bearing ⇄ heat transf
       "nodes; FE element sizes x r).", min=2, max=4),
     F("grid_check_order", "float", 1.0, "Order of accuracy assumed by the Richardson estimate (1: the rail "
       "edges make the Reynolds solution first order near them).", min=0.1, max=4.0),
+    F("grid_check_order_body", "float", None, "Order assumed for the FE-body companion (default: "
+      "grid_check_order; trilinear elements converge at order 2 where the heater is resolved).", min=0.1, max=4.0,
+      nullable=True),
 ))
 
 OUTPUTS = Section("outputs", "What a run writes besides its summary.", (

@@ -236,14 +236,16 @@ class ScanCrossing:
 
 
 def scan_crossing(path: PowerPath, step: float, max_power: float, measure: Callable[[Any], float],
-                  threshold: float = 0.0) -> ScanCrossing:
+                  threshold: float = 0.0, refine: int = 5) -> ScanCrossing:
     """Dense power scan ``0, step, 2·step, …`` along ``path`` (each point from the previous one,
     halving on a crash) until ``measure`` reaches ``threshold`` or the branch ends: the reference
     a touch-down search is checked against (issue #13 verification).
 
-    The crossing is interpolated linearly in power between the two scan points that bracket
-    it; near a branch end the continuation's halved steps are scan points too, so the last
-    interval there is as fine as ``path.min_step``.
+    The interval that brackets the crossing is scanned again at ``step / refine`` (from its
+    lower end), and the crossing interpolated linearly in power between the two points that
+    bracket it: the chord error, ∝ curvature × (step/refine)², is then negligible (femto-tfc at
+    97², a 10 mW step unrefined: 0.4 mW on 63 mW). Near a branch end the continuation's halved
+    steps are scan points too, so the last interval there is as fine as ``path.min_step``.
     """
     if not step > 0:
         raise ValueError(f"step must be > 0, got {step!r}")
@@ -256,7 +258,17 @@ def scan_crossing(path: PowerPath, step: float, max_power: float, measure: Calla
         except PowerUnreachableError as exc:
             ended_by = exc.reason
             break
-        if measure(pt) <= threshold or P >= max_power:
+        if measure(pt) <= threshold:
+            lo = (k - 1) * step
+            for j in range(1, refine if k > 0 else 0):   # the crossing interval at step / refine
+                q = lo + j * step / refine
+                try:
+                    if measure(path.solve(q)) <= threshold:
+                        break
+                except PowerUnreachableError:
+                    break
+            break
+        if P >= max_power:
             break
         k += 1
     pts = sorted((q, float(measure(p))) for q, p in path.points.items())

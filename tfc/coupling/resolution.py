@@ -21,7 +21,11 @@ added. The order ``p`` is not observable from two grids; the default ``p = 1`` i
 conservative choice: the recess steps at the rail edges make the pressure field of the
 generalized Reynolds equation first order near them, and the femto-tfc grid study (transducer
 FH at 20 mW on 49², 97², 193²) shows an apparent order between 0.5 and 1.8 depending on the grid
-family. The error of a *difference* between two results on the same discretization (heat model
+family. The FE body's trilinear hexahedra converge at order 2 where the heater and the layers are resolved
+(femto-tfc at 60 mW, mesh_resolution 0.5 / 0.707 / 1.0 at 97²: minimum spacing 1.215 / 1.150 /
+1.118 nm, successive differences 0.065 and 0.032 nm, observed order 2.0; transducer FH 2.4; the
+peak protrusion, a maximum over nodes, 0.6), so ``grid_check_order_body`` may say so for that
+companion. The error of a *difference* between two results on the same discretization (heat model
 A minus baseline B) is estimated the same way from the differences, ``|Δ_f − Δ_c| / (r^p − 1)``:
 most of the discretization error cancels in it.
 
@@ -98,14 +102,19 @@ class GridCheck:
         Coarsening ratio ``r`` (``[coupling] grid_check_ratio``).
     order : float
         Assumed order ``p`` (``[coupling] grid_check_order``).
+    order_body : float, optional
+        Order assumed for the FE-body companion (``[coupling] grid_check_order_body``; default
+        ``order``).
     """
 
-    def __init__(self, model, mode: str = "both", ratio: int = 2, order: float = 1.0):
+    def __init__(self, model, mode: str = "both", ratio: int = 2, order: float = 1.0,
+                 order_body: float | None = None):
         from .loop import CoupledTFC
 
         if mode not in MODES:
             raise ConfigError([Problem("coupling.grid_check", f"allowed: {', '.join(MODES)}", mode)])
         self.model, self.mode, self.ratio, self.order = model, mode, int(ratio), float(order)
+        self.orders = {"air_bearing": self.order, "body": self.order if order_body is None else float(order_body)}
         self.companions: dict[str, Any] = {}
         self.ratios: dict[str, float] = {}
         if mode in ("both", "air-bearing"):
@@ -135,7 +144,8 @@ class GridCheck:
         c = model.case.coupling
         if c.grid_check == "off":
             return None
-        return cls(model, c.grid_check, c.grid_check_ratio, c.grid_check_order)
+        return cls(model, c.grid_check, c.grid_check_ratio, c.grid_check_order,
+                   getattr(c, "grid_check_order_body", None))
 
     def _coarse_body(self):
         """The FE body with element sizes × r, or × √r where × r breaks the mesh's element
@@ -157,6 +167,8 @@ class GridCheck:
 
     def describe(self) -> dict[str, Any]:
         out: dict[str, Any] = {"mode": self.mode, "ratio": self.ratio, "order": self.order}
+        if self.orders["body"] != self.order:
+            out["order_body"] = self.orders["body"]
         if "air_bearing" in self.companions:
             out["air_bearing_grid"] = self.companions["air_bearing"].grid.describe()
         if "body" in self.companions:
@@ -187,8 +199,9 @@ class GridCheck:
                 complete = False
                 continue
             coarse = quantities(cp)
-            err = {q: richardson_error(fine[q], coarse[q], r, self.order) for q in QUANTITIES}
-            out[name] = {"discretization": label, "ratio": r, "coarse": coarse, "error": err}
+            p = self.orders[name]
+            err = {q: richardson_error(fine[q], coarse[q], r, p) for q in QUANTITIES}
+            out[name] = {"discretization": label, "ratio": r, "order": p, "coarse": coarse, "error": err}
             for q in QUANTITIES:
                 total[q] += err[q]
         for name, reason in self.unavailable.items():   # said, so a partial estimate reads as one
@@ -211,7 +224,7 @@ def difference_error(a: Mapping[str, Any], b: Mapping[str, Any], quantity: str =
             return None
         d_f = a["fine"][quantity] - b["fine"][quantity]
         d_c = ca["coarse"][quantity] - cb["coarse"][quantity]
-        total += richardson_error(d_f, d_c, ca["ratio"], a["order"])
+        total += richardson_error(d_f, d_c, ca["ratio"], ca.get("order", a["order"]))
         any_ = True
     return total if any_ else None
 

@@ -9,7 +9,8 @@ call, reached by power continuation, :mod:`tfc.coupling.continuation`), :func:`f
    points and crash, ``known``; a known value is never recomputed): it checks
    ``f(lo) > threshold`` (moving ``lo`` down toward ``min_power`` if needed) and
    ``f(hi) <= threshold`` or a crash at ``hi`` (moving ``hi`` up by a growing step up to
-   ``max_power``);
+   ``max_power``), and stops at a flying power within ``value_tol`` above the threshold
+   (a step beyond it would only cost crashes near the end of the flying branch);
 2. refines the bracket. With flying points on both sides: regula falsi with the Anderson–Björck
    weighting of an end kept twice (N. Anderson & Å. Björck, BIT 13:253, 1973; the Illinois factor
    1/2 of M. Dowell & P. Jarratt, BIT 11:168, 1971, where that factor is not positive). With a
@@ -70,7 +71,9 @@ class TouchdownResult:
     value : float | None
         ``f(power)`` (m); ``None`` if that evaluation crashed.
     bracket : (float, float)
-        Final bracket ``(P_lo, P_hi)`` with ``f(P_lo) > threshold >= f(P_hi)``.
+        Final bracket ``(P_lo, P_hi)`` with ``f(P_lo) > threshold >= f(P_hi)``; ``P_lo = P_hi``
+        when the bracketing reached a flying power within ``value_tol`` above the threshold
+        (never stepped past it).
     estimate : float
         Linear interpolation of the crossing inside the final bracket (W).
     evaluations : list of Evaluation
@@ -119,7 +122,7 @@ def _shrink(f_new: float | None, f_old: float | None) -> float:
     return m if m > 0.0 else 0.5
 
 
-def _predict_crossing(pts: list[tuple[float, float]]) -> float | None:
+def predict_crossing(pts: list[tuple[float, float]]) -> float | None:
     """Power where the spacing-vs-power curve through the flying points reaches the threshold:
     inverse quadratic interpolation P(φ) at φ = 0 on the last three points (secant on two),
     ``None`` when the points do not decrease."""
@@ -294,8 +297,13 @@ def find_touchdown(f: Callable[[float], float], lo: float, hi: float, *, thresho
             lo = max(min_power, lo - down)
             down *= growth
             f_lo = phi(lo)
+        def close_enough(v: float | None) -> bool:
+            return value_tol is not None and v is not None and abs(v) <= value_tol
+
         f_hi = phi(hi)
         while not below(f_hi):
+            if close_enough(f_hi):
+                break    # flies within the value tolerance of the threshold: no step past it
             if hi >= max_power:
                 raise TouchdownNotFoundError(what, hist(), f"no touch-down up to the maximum power "
                                              f"{max_power * 1e3:g} mW (minimum spacing there "
@@ -305,7 +313,10 @@ def find_touchdown(f: Callable[[float], float], lo: float, hi: float, *, thresho
             step *= growth
             f_hi = phi(hi)
             refresh()
-        lo, f_lo, hi, f_hi = tighten(lo, f_lo, hi, f_hi)
+        if below(f_hi):
+            lo, f_lo, hi, f_hi = tighten(lo, f_lo, hi, f_hi)
+        else:   # the expansion stopped at a flying power within value_tol: a bracket of width 0
+            lo, f_lo = hi, f_hi
 
         # ---- refine ---------------------------------------------------------------------------
         # a: the largest power above the threshold; b: the smallest power at or past it, a
@@ -319,9 +330,6 @@ def find_touchdown(f: Callable[[float], float], lo: float, hi: float, *, thresho
         widths = [b - a]
         it = 0
         chosen: float | None = None
-
-        def close_enough(v: float | None) -> bool:
-            return value_tol is not None and v is not None and abs(v) <= value_tol
 
         while b - a > tol:
             if close_enough(fb):
@@ -343,7 +351,7 @@ def find_touchdown(f: Callable[[float], float], lo: float, hi: float, *, thresho
                 if fb_w is not None and fa_w is not None and fa_w != fb_w:
                     c = b - fb_w * (b - a) / (fb_w - fa_w)
             else:
-                c = _predict_crossing([(p, v) for p, v in flying_above() if p <= a])
+                c = predict_crossing([(p, v) for p, v in flying_above() if p <= a])
                 if c is not None and c >= b - margin:
                     c = None   # predicted beyond the crash: bisect toward it
             if c is None or not math.isfinite(c) or stuck:

@@ -26,7 +26,7 @@ from ..config.loader import validate_table
 from ..config.schema import Field as F, Section
 from ..coupling.continuation import PathValues, PowerPath, PowerUnreachableError
 from ..coupling.loop import CoupledTFC, TFCPoint
-from ..coupling.touchdown import find_touchdown
+from ..coupling.touchdown import find_touchdown, predict_crossing
 from ..errors import ConfigError, Problem
 from ..progress import progress
 from .base import WORKFLOWS, WorkflowResult
@@ -100,6 +100,18 @@ def min_spacing_location(pt: TFCPoint) -> dict[str, float]:
             "transducer_minus_min_spacing_nm": (pt.transducer_fh - s.min_spacing) * 1e9}
 
 
+def first_upper_guess(known, lo: float, threshold: float, max_power: float) -> float:
+    """Upper end of the first search bracket when the sweep ended above the threshold: 25 %
+    beyond the crossing the sweep's last flying points predict (secant / inverse quadratic of
+    power vs spacing), so that the first search step neither crashes far beyond the branch end
+    nor stops short of it; 1.5 × ``lo`` when the points do not predict one."""
+    pts = sorted((P, v - threshold) for P, v in known.items() if v is not None and v > threshold)
+    c = predict_crossing(pts)
+    if c is None or not c > lo:
+        return min(max_power, max(lo * 1.5, lo + 0.01))
+    return min(max_power, lo + 1.25 * (c - lo))
+
+
 def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=None) -> TouchdownOutcome:
     """Power sweep and touch-down search on ``case`` (``protocol``: SI values of [touchdown]).
 
@@ -155,7 +167,7 @@ def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=
             flying = [P for P, v in known.items() if v is not None and v > threshold]
             lo = max(flying) if flying else 0.0
             past = [P for P, v in known.items() if P > lo and (v is None or v <= threshold)]
-            hi = min(past) if past else max(lo * 1.5, lo + 0.01)
+            hi = min(past) if past else first_upper_guess(known, lo, threshold, protocol.max_power)
 
             def f(P: float) -> float:
                 return measure(path.solve(P))   # from the nearest converged power, halving on a crash
