@@ -176,12 +176,20 @@ class _AbsState:
     M_abs: Any
     f_robin: np.ndarray  # ∫ h (T_d − T_a) v
     f_src: np.ndarray    # ∫ q v
-    theta0: np.ndarray
-    theta1: np.ndarray
-    u0: np.ndarray
-    u1: np.ndarray
+    therm: Any           # the conduction operator's solver (OperatorSolver)
     iterations: dict
     timings: dict
+    # the linear split T − T_a = θ_0 + P θ_1, u = u_0 + P u_1 (None until computed)
+    theta0: np.ndarray | None = None
+    theta1: np.ndarray | None = None
+    u0: np.ndarray | None = None
+    u1: np.ndarray | None = None
+    #: (θ, u) at single powers, solved without the split (coupled loop on AMG-PCG)
+    at_power: dict = field(default_factory=dict)
+
+    @property
+    def split(self) -> bool:
+        return self.u1 is not None
 
 
 class SliderBody:
@@ -246,6 +254,7 @@ class SliderBody:
         self._resolving = self._had_state = False
         self._thermal: OperatorSolver | None = None  # kept across ABS loads when factorized
         self._nd_order: np.ndarray | None = None
+        self._theta_history: list[np.ndarray] = []  # recycling basis of the conduction solves
         t0 = time.perf_counter()
         self.body = body
         self.ambient_temperature = float(ambient_temperature)
@@ -313,6 +322,7 @@ class SliderBody:
             setattr(new, name, float(v))
         new._state = None
         new._u_history = []
+        new._theta_history = []
         new._had_state = False
         return new
 
@@ -391,6 +401,8 @@ class SliderBody:
         return u
 
     def _prepare(self, abs_load: AbsLoad) -> _AbsState:
+        """ABS terms and the conduction solver of an ABS load (cached while the load is the same);
+        the fields are solved by :meth:`_fields`."""
         key = abs_load.key(self.ambient_temperature)
         if self._state is not None and self._state.key == key:
             return self._state
@@ -404,7 +416,6 @@ class SliderBody:
         if self.body.h_back <= 0 and self.body.h_sides <= 0 and float(np.max(h_q)) <= 0:
             raise ConfigError([Problem("abs_load.htc", "no heat path to a sink: the ABS, back and "
                                        "side coefficients are all zero (no steady state)", 0.0)])
-        prev = self._state
         if self._had_state:
             self.expect_resolves()  # a second ABS load: the body is being re-solved
         self._had_state = True
@@ -418,51 +429,89 @@ class SliderBody:
                                    name="conduction operator")
         else:  # the factor of an earlier ABS load preconditions CG on this one (refactorized when poor)
             therm.refresh(K, P_lumped)
-        f0 = f_r + f_s
-        th_basis = [] if prev is None else [prev.theta0, prev.theta1]
         if therm.factorize():
             self._thermal = therm
             tm["thermal_refresh_s" if therm.stale else "thermal_factor_s"] = time.perf_counter() - t
-            t = time.perf_counter()
-            rhs = np.stack([f0, self.cond.heater], axis=1)
-            x0 = None
-            if th_basis and therm.stale:
-                x0 = np.stack([self._galerkin_guess(therm.Am, r, th_basis) for r in rhs.T], axis=1)
-            theta0, theta1 = therm.solve(rhs, x0).T
-            it0 = it1 = therm.iterations
         else:
             therm.amg()
             tm["thermal_amg_setup_s"] = time.perf_counter() - t
-            t = time.perf_counter()
-            theta0 = therm.solve(f0, self._galerkin_guess(therm.Am, f0, th_basis))
-            it0 = therm.iterations
-            theta1 = therm.solve(self.cond.heater, self._galerkin_guess(therm.Am, self.cond.heater,
-                                                                        th_basis + [theta0]))
-            it1 = therm.iterations
-        tm["thermal_solve_s"] = time.perf_counter() - t
-        t = time.perf_counter()
-        uni = self.ambient_temperature - self.reference_temperature
-        hist = list(self._u_history)
-        es = self._elastic_solver
-        had_factor = es.factorized
-        if es.factorize():
-            if not had_factor:
-                tm["elastic_factor_s"] = es.timings["factor_s"]
-            u0, u1 = self._elastic(np.stack([theta0 + uni, theta1], axis=1), 0.0).T
-            e0 = e1 = 0
-        else:
-            u0 = self._elastic(theta0, uni, hist)
-            e0 = es.iterations
-            u1 = self._elastic(theta1, 0.0, hist + [u0])
-            e1 = es.iterations
-        tm["elastic_solve_s"] = time.perf_counter() - t
-        self._u_history = (hist + [u0, u1])[-6:]  # recycling basis for the next ABS field
-        st = _AbsState(key, M_abs, f_r, f_s, theta0, theta1, u0, u1,
-                       {"thermal_sink": it0, "thermal_unit": it1, "elastic_sink": e0, "elastic_unit": e1},
-                       tm)
-        log.debug("ABS state %s: %s, iterations %s", key[:8], tm, st.iterations)
+        st = _AbsState(key, M_abs, f_r, f_s, therm, {}, tm)
         self._state = st
         return st
+
+    def _thermal_solve(self, st: _AbsState, rhs: list[np.ndarray]) -> tuple[list[np.ndarray], int]:
+        """Temperature rises for the right-hand sides ``rhs`` on the ABS load of ``st``, each from
+        its Galerkin guess on the earlier solutions; returns them and the most CG iterations."""
+        therm, basis, its = st.therm, list(self._theta_history), 0
+        if therm.factorized:
+            x0 = None
+            if basis and therm.stale:
+                x0 = np.stack([self._galerkin_guess(therm.Am, r, basis) for r in rhs], axis=1)
+            out = list(therm.solve(np.stack(rhs, axis=1), x0).T)
+            its = therm.iterations
+        else:
+            out = []
+            for r in rhs:
+                out.append(therm.solve(r, self._galerkin_guess(therm.Am, r, basis + out)))
+                its = max(its, therm.iterations)
+        self._theta_history = (basis + out)[-4:]  # recycling basis for the next ABS field
+        return out, its
+
+    def _elastic_solve(self, thetas: list[np.ndarray], uniform: list[float]) -> tuple[list[np.ndarray], int]:
+        """Displacements for the temperature fields ``thetas[k] + uniform[k]`` (relative to the
+        stress-free temperature): two triangular solves once the operator is factorized, else
+        AMG-PCG from the Galerkin guess on the earlier displacements."""
+        es = self._elastic_solver
+        hist = list(self._u_history)
+        if es.factorize():
+            out = list(self._elastic(np.stack([th + c for th, c in zip(thetas, uniform)], axis=1), 0.0).T)
+            its = 0
+        else:
+            out, its = [], 0
+            for th, c in zip(thetas, uniform):
+                out.append(self._elastic(th, c, hist + out))
+                its = max(its, es.iterations)
+        self._u_history = (hist + out)[-6:]  # recycling basis for the next ABS field
+        return out, its
+
+    def _fields(self, st: _AbsState, power: float, split: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Temperature rise θ and displacement u (flat) at heater ``power`` on the ABS load of ``st``.
+
+        By linearity θ = θ_0 + P θ_1 and u = u_0 + P u_1 (spec §7.8): the split costs two
+        solves of each field and makes every further power free. A coupled loop on AMG-PCG
+        (:meth:`expect_resolves`, elastic operator not factorized) asks for one power per ABS
+        load: there the field at that power alone is solved, half the work; a second power on
+        the same ABS load then computes the split.
+        """
+        if not st.split and power in st.at_power:
+            return st.at_power[power]
+        uni = self.ambient_temperature - self.reference_temperature
+        es = self._elastic_solver
+        had_factor = es.factorized
+        one = not split and self._resolving and not st.at_power and not (had_factor or es.factorize())
+        tm, t = st.timings, time.perf_counter()
+        if not st.split:
+            f0 = st.f_robin + st.f_src
+            if one:
+                (theta,), it = self._thermal_solve(st, [f0 + power * self.cond.heater])
+                tm["thermal_solve_s"] = time.perf_counter() - t
+                t = time.perf_counter()
+                (u,), e = self._elastic_solve([theta], [uni])
+                tm["elastic_solve_s"] = time.perf_counter() - t
+                st.iterations.update({"thermal_power": it, "elastic_power": e})
+                st.at_power[power] = (theta, u)
+                log.debug("ABS state %s at %.6g W: %s, iterations %s", st.key[:8], power, tm, st.iterations)
+                return theta, u
+            (st.theta0, st.theta1), it = self._thermal_solve(st, [f0, self.cond.heater])
+            tm["thermal_solve_s"] = time.perf_counter() - t
+            t = time.perf_counter()
+            (st.u0, st.u1), e = self._elastic_solve([st.theta0, st.theta1], [uni, 0.0])
+            if es.factorized and not had_factor:
+                tm["elastic_factor_s"] = es.timings["factor_s"]
+            tm["elastic_solve_s"] = time.perf_counter() - t
+            st.iterations.update({"thermal_sink": it, "thermal_unit": it, "elastic_sink": e, "elastic_unit": e})
+            log.debug("ABS state %s: %s, iterations %s", st.key[:8], tm, st.iterations)
+        return st.theta0 + power * st.theta1, st.u0 + power * st.u1
 
     @blas_limited
     def solve(self, power: float, abs_load: AbsLoad | None = None) -> BodySolution:
@@ -481,9 +530,9 @@ class SliderBody:
         abs_load = abs_load if abs_load is not None else AbsLoad(htc=0.0)
         st = self._prepare(abs_load)
         P = float(power)
-        theta = st.theta0 + P * st.theta1
+        theta, u = self._fields(st, P)
         T = self.ambient_temperature + theta
-        u = (st.u0 + P * st.u1).reshape(-1, 3)
+        u = u.reshape(-1, 3)
         heat = self._audit(theta, P, st)
         bm = self.bm
         an = bm.abs_nodes
@@ -506,6 +555,7 @@ class SliderBody:
         if not (np.isfinite(voltage) and voltage >= 0):
             raise ConfigError([Problem("--voltage-V", "must be finite and >= 0 V", voltage)])
         st = self._prepare(abs_load if abs_load is not None else AbsLoad(htc=0.0))
+        self._fields(st, 0.0, split=True)
         w = self.electrics.joule_load
         t0 = self.ambient_temperature + float(w @ st.theta0)
         return self.electrics.power_at_voltage(voltage, t0, float(w @ st.theta1), self.reference_temperature)

@@ -114,7 +114,7 @@ def test_auto_factorizes_at_the_second_abs_load_with_the_same_numbers(bodies):
         a, b = amg.solve(0.04, load), auto.solve(0.04, load)
         expect = "amg" if (i == 0 or not cholmod_available()) else "direct"
         assert auto._elastic_solver.uses == expect
-        assert (b.iterations["elastic_unit"] == 0) == (expect == "direct")
+        assert (max(v for k, v in b.iterations.items() if k.startswith("elastic")) == 0) == (expect == "direct")
         dT = np.abs(a.temperature - b.temperature).max()
         assert dT < 1e-7 * (a.temperature.max() - auto.ambient_temperature)
         du = np.abs(a.displacement - b.displacement).max()
