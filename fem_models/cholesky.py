@@ -36,6 +36,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from tfc.errors import ConfigError, ConvergenceError, Problem
+from tfc.ordering import tensor_nested_dissection
 
 __all__ = ["SOLVER_METHODS", "cholmod_available", "tensor_nested_dissection", "constrain",
            "CholeskySolver", "OperatorSolver", "check_method"]
@@ -60,46 +61,6 @@ def cholmod_available() -> bool:
     except ImportError:
         return False
     return True
-
-
-def tensor_nested_dissection(node_id: np.ndarray, leaf: int = 64) -> np.ndarray:
-    """Nested-dissection order of the nodes of a tensor-product grid.
-
-    The box of nodes is split recursively at the middle node plane of its longest index
-    direction; both halves are ordered first and the separator plane last, down to boxes of at
-    most ``leaf`` nodes (in grid order). For a 3D grid of n nodes this bounds the fill of the
-    Cholesky factor by O(n^{4/3}) (George's nested dissection).
-
-    Parameters
-    ----------
-    node_id : ndarray (nx, ny, nz) of int
-        Node number at each grid position.
-
-    Returns
-    -------
-    ndarray of int
-        Node numbers in elimination order (a permutation of ``node_id.ravel()``).
-    """
-    parts: list[np.ndarray] = []
-
-    def order(box: tuple[int, ...]) -> None:
-        ext = [box[2 * d + 1] - box[2 * d] for d in range(3)]
-        sl = tuple(slice(box[2 * d], box[2 * d + 1]) for d in range(3))
-        if ext[0] * ext[1] * ext[2] <= leaf or max(ext) < 3:
-            parts.append(node_id[sl].ravel())
-            return
-        d = int(np.argmax(ext))
-        mid = (box[2 * d] + box[2 * d + 1]) // 2
-        left, right, sep = list(box), list(box), list(box)
-        left[2 * d + 1] = mid
-        right[2 * d] = mid + 1
-        sep[2 * d], sep[2 * d + 1] = mid, mid + 1
-        order(tuple(left))
-        order(tuple(right))
-        parts.append(node_id[tuple(slice(sep[2 * k], sep[2 * k + 1]) for k in range(3))].ravel())
-
-    order((0, node_id.shape[0], 0, node_id.shape[1], 0, node_id.shape[2]))
-    return np.concatenate(parts)
 
 
 def constrain(A: sp.spmatrix, fixed: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:

@@ -46,6 +46,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import ConvergenceError, CrashError
+from ..ordering import tensor_nested_dissection
 from .flow_factors import KN_FACTOR, FlowFactor
 
 log = logging.getLogger(__name__)
@@ -250,8 +251,13 @@ class FluxNetwork:
     exactly the same flux discretization.
     """
 
-    def __init__(self, left: np.ndarray, right: np.ndarray, length: np.ndarray, n: int):
+    def __init__(self, left: np.ndarray, right: np.ndarray, length: np.ndarray, n: int,
+                 grid_shape: tuple[int, int] | None = None):
         self.left, self.right, self.length, self.n = left, right, length, n
+        #: elimination order of the Jacobian's LU: nested dissection when the unknowns are a
+        #: row-major ``grid_shape`` tensor grid (5-point stencil), else None (minimum degree)
+        self.order = None if grid_shape is None else tensor_nested_dissection(
+            np.arange(n).reshape(grid_shape), leaf=ND_LEAF)
         self.vl, self.vr = left >= 0, right >= 0
         both = self.vl & self.vr
         rows = np.concatenate([left[self.vl], left[both], right[both], right[self.vr]])
@@ -344,7 +350,7 @@ def newton_pressure(network: FluxNetwork, flux_fn, P0: np.ndarray, *, tol: float
                     continue
             chord = False  # poor contraction: refactorize at the current iterate
         lu = None  # release the previous factorization first: one LU alive at a time (memory)
-        lu = factorize(network.jacobian(ff), what, history)
+        lu = factorize(network.jacobian(ff), what, history, network.order)
         nfac += 1
         stale = False
         if rmax <= tol:
@@ -386,12 +392,38 @@ def newton_pressure(network: FluxNetwork, flux_fn, P0: np.ndarray, *, tol: float
     raise ConvergenceError(what, history, f"no convergence in {max_iter} Newton iterations")
 
 
-def factorize(J: sp.csr_matrix, what: str = "Reynolds pressure solve", history: list | None = None):
-    """Sparse LU of the Reynolds Jacobian (SuperLU, minimum-degree ordering on Aᵀ+A, preferring
-    diagonal pivots: the finite-volume Jacobian is nearly diagonally dominant)."""
+#: Largest box of grid unknowns the nested dissection leaves in grid order: on the 191² interior
+#: of a 193² Reynolds grid leaves of 16 factorize 1.6× faster than SuperLU's minimum degree on
+#: AᵀA (0.088 against 0.141 CPU s; leaves of 4/64/256: 0.104/0.105/0.189 s).
+ND_LEAF = 16
+
+
+class PermutedLU:
+    """LU of :math:`J_{pp} = J[p][:, p]` solving :math:`J x = b` in the original numbering."""
+
+    def __init__(self, lu, order: np.ndarray):
+        self.lu, self.order = lu, order
+        self.shape = lu.shape
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        b = np.asarray(b, dtype=float)
+        x = np.empty_like(b)
+        x[self.order] = self.lu.solve(np.ascontiguousarray(b[self.order]))
+        return x
+
+
+def factorize(J: sp.csr_matrix, what: str = "Reynolds pressure solve", history: list | None = None,
+              order: np.ndarray | None = None):
+    """Sparse LU of the Reynolds Jacobian (SuperLU, preferring diagonal pivots: the
+    finite-volume Jacobian is nearly diagonally dominant), in the elimination ``order`` when
+    given (:attr:`FluxNetwork.order`, nested dissection), else minimum degree on Aᵀ+A."""
     try:
-        return spla.splu(J.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
-                         options={"SymmetricMode": True})
+        if order is None:
+            return spla.splu(J.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                             options={"SymmetricMode": True})
+        Jp = J.tocsr()[order][:, order].tocsc()
+        return PermutedLU(spla.splu(Jp, permc_spec="NATURAL", diag_pivot_thresh=0.1,
+                                    options={"SymmetricMode": True}), order)
     except RuntimeError as exc:  # singular Jacobian
         raise ConvergenceError(what, list(history or []), f"singular Jacobian ({exc})") from exc
 

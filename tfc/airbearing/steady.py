@@ -149,7 +149,8 @@ class StaticAirBearing:
         seg_y = np.concatenate([sy_x, sy_y], axis=2)
         self.seg_basis = np.stack([np.ones_like(seg_x), self.L - seg_x, 0.5 * self.W - seg_y], axis=3)
         self.node_basis = np.stack([np.ones(X.size), (self.L - X).ravel(), (0.5 * self.W - Y).ravel()], axis=1)
-        self.net = FluxNetwork(left, right, length, self.n)
+        interior = (g.nx - 2, g.ny - 2)
+        self.net = FluxNetwork(left, right, length, self.n, interior if self.n == interior[0] * interior[1] else None)
         self.cv_area = g.cv_area
         self.area_interior = g.cv_area[1:-1, 1:-1].ravel()
         self._x_int = X[1:-1, 1:-1].ravel()
@@ -340,7 +341,7 @@ class StaticAirBearing:
         ff = self.flux_function(hf, want_dh=True)(*self.net.gather(sol.P_int))
         C = self.net.sensitivity(ff, self.face_basis)
         if sol.lu is None:  # released to save memory (one LU alive at a time): factorize again
-            sol.lu = factorize(self.net.jacobian(ff), "attitude sensitivity")
+            sol.lu = factorize(self.net.jacobian(ff), "attitude sensitivity", order=self.net.order)
         return self.force_weights(xp, yp) @ -sol.lu.solve(C)
 
     def force_weights(self, xp: float, yp: float) -> np.ndarray:
@@ -542,7 +543,7 @@ class StaticAirBearing:
                 raise ConvergenceError("static attitude", hist,
                                        f"residual {res:.3e} > tolerance {tol:.1e} (bordered Newton)")
             lu = sol.lu = None  # one LU alive at a time (the caller refactorizes if it resumes)
-            lu = factorize(self.net.jacobian(ff), "bordered Newton", hist)
+            lu = factorize(self.net.jacobian(ff), "bordered Newton", hist, self.net.order)
             nfac += 1
             C = self.net.sensitivity(ff, self.face_basis)
             u0 = lu.solve(-R)
