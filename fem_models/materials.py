@@ -43,6 +43,13 @@ class Material:
         Linear thermal expansion coefficient α, 1/K.
     source : str
         Where the values come from.
+    density : float
+        Mass density ρ, kg/m³ (transient conduction only, :mod:`fem_models.transient`;
+        0: not given).
+    specific_heat : float
+        Specific heat capacity c_p, J/(kg K) (transient only; 0: not given).
+    capacity_source : str
+        Where ρ and c_p come from.
     """
 
     name: str
@@ -51,6 +58,14 @@ class Material:
     poisson_ratio: float
     expansion: float
     source: str = ""
+    density: float = 0.0
+    specific_heat: float = 0.0
+    capacity_source: str = ""
+
+    @property
+    def heat_capacity(self) -> float:
+        """Volumetric heat capacity ρ c_p, J/(m³ K) (0 when not given)."""
+        return self.density * self.specific_heat
 
     @property
     def lame(self) -> tuple[float, float]:
@@ -76,11 +91,32 @@ class Material:
         a = self.expansion
         if not (isinstance(a, (int, float)) and abs(a) < 1e-3):
             out.append(Problem(f"{path}.expansion", "must be a finite number |α| < 1e-3 1/K", a))
+        for attr in ("density", "specific_heat"):  # 0 = not given (steady runs need neither)
+            v = getattr(self, attr)
+            if not (isinstance(v, (int, float)) and 0 <= v < float("inf")):
+                out.append(Problem(f"{path}.{attr}", "must be a finite number >= 0", v))
         return out
 
 
 _CML = "spec §13 table (values of the public CML TFC/touchdown workflow, 25 °C reference)"
 _LIT = "spec §13 literature range (mid value), for the detailed variant"
+
+#: Density and specific heat (ρ kg/m³, c_p J/(kg K), source) of each library material, room
+#: temperature. Spec §13 gives none; these are handbook values, the film values where films differ.
+_CAPACITY = {
+    "altic": (4220.0, 710.0, "AlTiC 70/30 wt% Al2O3-TiC by the rule of mixtures of bulk Al2O3 (3970 kg/m³, "
+              "775 J/(kg K)) and TiC (4930 kg/m³, 568 J/(kg K)) handbook values (CRC Handbook of "
+              "Chemistry and Physics); AlTiC substrate data sheets quote 4.2-4.3 g/cm³"),
+    "alumina_film": (3100.0, 775.0, "sputtered amorphous Al2O3 film: density 3.0-3.3 g/cm³ of sputtered/ALD "
+                     "alumina films (bulk 3.97), c_p of bulk Al2O3 at 25 °C (CRC Handbook)"),
+    "heater": (8400.0, 450.0, "NiCr 80/20 heater film: bulk Nichrome 8400 kg/m³, 450 J/(kg K) (handbook)"),
+    "rw_effective": (8000.0, 450.0, "effective reader/writer/shield block: volume mix of NiFe (8700 kg/m³, 460), "
+                     "Cu (8960, 385) and alumina film (3100, 775); ρc_p = 3.6 MJ/(m³ K) (RECON)"),
+    "nife": (8700.0, 460.0, "Ni80Fe20 permalloy: 8.7 g/cm³, 0.46 J/(g K) (soft-magnetic alloy data sheets)"),
+    "copper": (8960.0, 385.0, "electroplated Cu: bulk Cu 8960 kg/m³, 385 J/(kg K) (CRC Handbook)"),
+    "photoresist": (1200.0, 1500.0, "hard-baked novolak photoresist: about 1.2 g/cm³, c_p 1.2-1.7 J/(g K) of "
+                    "cured phenolic/novolak resins (polymer handbook range, mid value)"),
+}
 
 #: The library. Keys are the names regions refer to.
 MATERIALS: dict[str, Material] = {
@@ -104,6 +140,9 @@ MATERIALS: dict[str, Material] = {
                             "α ≈ 50e-6/K (ν assumed 0.35); " + _LIT),
 }
 
+MATERIALS = {k: replace(m, density=_CAPACITY[k][0], specific_heat=_CAPACITY[k][1], capacity_source=_CAPACITY[k][2])
+             if k in _CAPACITY else m for k, m in MATERIALS.items()}
+
 _FIELDS = {
     "conductivity_W_mK": ("conductivity", 1.0),
     "conductivity": ("conductivity", 1.0),
@@ -115,6 +154,10 @@ _FIELDS = {
     "expansion_per_K": ("expansion", 1.0),
     "expansion": ("expansion", 1.0),
     "alpha_per_K": ("expansion", 1.0),
+    "density_kg_m3": ("density", 1.0),
+    "density": ("density", 1.0),
+    "specific_heat_J_kgK": ("specific_heat", 1.0),
+    "specific_heat": ("specific_heat", 1.0),
 }
 
 
@@ -129,7 +172,8 @@ def with_overrides(library: Mapping[str, Material], overrides: Mapping[str, Any]
     overrides : mapping or None
         ``{"alumina_film": {"conductivity_W_mK": 1.5}, ...}``. Accepted keys:
         ``conductivity_W_mK``, ``youngs_modulus_GPa`` (or ``E_GPa``), ``poisson_ratio`` (``nu``),
-        ``expansion_per_K`` (``alpha_per_K``); unsuffixed SI names are accepted too. A new
+        ``expansion_per_K`` (``alpha_per_K``), ``density_kg_m3``, ``specific_heat_J_kgK``; unsuffixed
+        SI names are accepted too. A new
         material may be defined by giving all four properties under a new name.
 
     Raises
