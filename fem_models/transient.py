@@ -377,7 +377,7 @@ def integrate(system: HeatSystem, waveform: Waveform, theta0: np.ndarray, contro
     inc_prev: dict[str, float] | None = None   # BDF2's previous energy increments
     L_now = sysm.loss_rates(theta)
 
-    times, powers, dts = [0.0], [float(waveform.power(0.0))], [0.0]
+    times, powers, dts = [0.0], [waveform.initial_power()], [0.0]
     probe_hist = {k: [float(w @ theta)] for k, w in probes.items()}
     cum = {"heater_J": 0.0, "source_J": 0.0, **{f"loss_{k}_J": 0.0 for k in L_now}}
     energy_hist = {k: [0.0] for k in (*cum, "stored_J", "boundary_J", "balance_error", "cumulative_error")}
@@ -549,13 +549,22 @@ class BodyTransient:
         Mesh, conduction operators and the elastic solver are reused.
     abs_load : AbsLoad, optional
         ABS heat-transfer load (default: none, h = 0).
+    capacity : {"consistent", "lumped"}
+        Capacity matrix: the Galerkin one (more accurate) or its row-sum lumping (monotone: no
+        early-time undershoot ahead of the heat front, which the consistent matrix shows at the
+        0.1 % level on graded meshes with steps far below the element diffusion times). Both
+        store the same heat, 1ᵀCθ.
     """
 
-    def __init__(self, body, abs_load: AbsLoad | None = None) -> None:
+    def __init__(self, body, abs_load: AbsLoad | None = None, capacity: str = "consistent") -> None:
+        if capacity not in ("consistent", "lumped"):
+            raise ConfigError([Problem("transient.capacity", "must be consistent or lumped", capacity)])
         self.body = body
         cond = body.cond
-        self.C = body.bm.assembler.mass(capacity_per_element(body)).tocsr()
-        self.C_diag = np.asarray(self.C.sum(axis=1)).ravel()
+        C = body.bm.assembler.mass(capacity_per_element(body)).tocsr()
+        self.C_diag = np.asarray(C.sum(axis=1)).ravel()
+        self.C = C if capacity == "consistent" else sp.diags(self.C_diag).tocsr()
+        self.capacity = capacity
         self.abs_load = abs_load if abs_load is not None else AbsLoad(htc=0.0)
         self.system = self.heat_system(self.abs_load)
         self.heater_weights = cond.heater / cond.heater.sum()
@@ -637,7 +646,7 @@ class BodyTransient:
         :class:`AbsLoad` or None.
         """
         if theta0 is None:
-            theta0 = self.steady(float(waveform.power(-1e-300 if 0.0 in waveform.breakpoints else 0.0)))
+            theta0 = self.steady(waveform.initial_power())
 
         def upd(t, th):
             if update is None:

@@ -27,6 +27,10 @@ class Waveform:
     def power(self, t):  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def initial_power(self) -> float:
+        """P(0⁻): the power of the state before the run (a step at t = 0 starts from ``before``)."""
+        return float(self.power(np.nextafter(0.0, -1.0)))
+
     def right_power(self, t: float) -> float:
         """P(t⁺): the power just after ``t`` (the value that holds on the step that starts at t)."""
         return float(self.power(np.nextafter(float(t), np.inf)))

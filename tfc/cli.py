@@ -31,6 +31,7 @@ COMMANDS = [
     "tfc.commands.compare_heat_models",
     "tfc.commands.ambient_sweep",
     "tfc.commands.export_protrusion",
+    "tfc.commands.heater_response",
     "tfc.commands.fit_body",
     "tfc.commands.sweep",
 ]

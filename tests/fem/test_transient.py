@@ -51,11 +51,12 @@ def test_capacity_library_has_sources():
     assert 1e6 < MATERIALS["photoresist"].heat_capacity < MATERIALS["nife"].heat_capacity < 5e6
 
 
-def test_slab_robin_face_vs_series():
+@pytest.mark.parametrize("capacity, tol", [("consistent", 3e-4), ("lumped", 2e-3)])
+def test_slab_robin_face_vs_series(capacity, tol):
     """θ/θ0 = Σ Cn exp(−ζn² Fo) cos(ζn x*), ζ tan ζ = Bi, x* from the insulated face."""
     Lz, Bi = 100e-6, 1.0
     body = slab_body(Lz)
-    tr = BodyTransient(body, AbsLoad(htc=Bi * K_W / Lz))
+    tr = BodyTransient(body, AbsLoad(htc=Bi * K_W / Lz), capacity=capacity)
     zeta = np.array([brentq(lambda z: z * np.tan(z) - Bi, n * np.pi + 1e-9, n * np.pi + np.pi / 2 - 1e-9)
                      for n in range(80)])
     cn = 4 * np.sin(zeta) / (2 * zeta + np.sin(2 * zeta))
@@ -67,8 +68,10 @@ def test_slab_robin_face_vs_series():
     for t in times:
         exact = np.sum(cn[:, None] * np.exp(-zeta[:, None] ** 2 * ALPHA * t / Lz ** 2)
                        * np.cos(zeta[:, None] * (Lz - z[None]) / Lz), axis=0)
-        assert np.abs(column(body, res.stored[t]) - exact).max() < 3e-4, t
+        assert np.abs(column(body, res.stored[t]) - exact).max() < tol, t
     energy_ok(res)
+    if capacity == "lumped":   # monotone: the rise stays within its initial and sink values
+        assert all(th.min() >= -1e-12 and th.max() <= 1 + 1e-12 for th in res.stored.values())
 
 
 def test_surface_flux_step_vs_erfc():

@@ -162,8 +162,9 @@ class CoupledSlider:
     interface : InterfaceModel, optional
         Contact/adhesion/friction/shear; None: air bearing only.
     ndof : {3, 6}
-    protrusion : (nx, ny) array, optional
-        Frozen thermal protrusion on the grid (m, toward the disk; spec §8.3).
+    protrusion : (nx, ny) array or ProtrusionSeries, optional
+        Frozen thermal protrusion on the grid (m, toward the disk; spec §8.3), or a time series of
+        them (:class:`~tfc.dynamics.protrusion_series.ProtrusionSeries`, e.g. a heater step).
     track : TrackProfile, optional
         Disk track (spec §9.6, §10); None: flat disk.
     track_mode : {"moving", "frozen", "flat"}
@@ -219,6 +220,11 @@ class CoupledSlider:
         self.tr = TransientAirBearing(airbearing, **(reynolds or {}))
         self.interface = InterfaceSolver(interface, self.grid, airbearing.cond) if interface is not None else None
         self.interface_model = interface
+        # a ProtrusionSeries (tfc.dynamics.protrusion_series) varies in time: its t = 0 field is
+        # the reference state's, and added_height(t) interpolates it
+        self.protrusion_series = protrusion if hasattr(protrusion, "at") else None
+        if self.protrusion_series is not None:
+            protrusion = self.protrusion_series.at(0.0)
         self.protrusion = None if protrusion is None else np.asarray(protrusion, float)
         if self.protrusion is not None and self.protrusion.shape != self.grid.shape:
             raise ConfigError(Problem("dynamics.protrusion", f"must have the grid shape {self.grid.shape}",
@@ -249,9 +255,10 @@ class CoupledSlider:
     def added_height(self, t: float) -> np.ndarray | None:
         """Protrusion + disk surface (m, (nx, ny)), subtracted from the spacing."""
         zd = self.disk_height(t)
+        prot = self.protrusion if self.protrusion_series is None else self.protrusion_series.at(t)
         if zd is None:
-            return self.protrusion
-        return zd if self.protrusion is None else self.protrusion + zd
+            return prot
+        return zd if prot is None else prot + zd
 
     def attitude(self, q) -> Attitude:
         """Static-solver attitude of absolute coordinates ``q`` (z, θ, φ, ...)."""

@@ -11,6 +11,7 @@ WORKFLOW_MODULES = [
     "tfc.workflows.compare_heat_models",
     "tfc.workflows.ambient_sweep",
     "tfc.workflows.export_protrusion",
+    "tfc.workflows.heater_response",
     "tfc.workflows.fit_body",
     "tfc.commands.two_dof",
     "tfc.commands.dynamics",

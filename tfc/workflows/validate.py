@@ -19,13 +19,15 @@ from ..errors import ConfigError, Problem
 _PROTOCOL_SECTIONS: dict[str, tuple[str, tuple[str, ...]]] = {
     "touchdown": ("tfc.workflows.touchdown", ()),
     "export-protrusion": ("tfc.workflows.export_protrusion", ()),
+    "heater-response": ("tfc.workflows.heater_response", ()),
     "ambient-sweep": ("tfc.workflows.ambient_sweep", ()),
     "compare-heat-models": ("tfc.workflows.compare_heat_models", ("models",)),
 }
 # built-in kinds that run on a case (plugin workflows validate their own documents)
-_CASE_KINDS = {"static", "touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models", "dynamics"}
+_CASE_KINDS = {"static", "touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models", "dynamics",
+               "heater-response"}
 # kinds that solve the FE body (their case's [body] is built)
-_BODY_KINDS = {"touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models"}
+_BODY_KINDS = {"touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models", "heater-response"}
 
 
 def validate_protocol(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dict[str, Any]:
@@ -39,7 +41,8 @@ def validate_protocol(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dic
         mod = importlib.import_module(modname)
         if not isinstance(table, Mapping):
             raise ConfigError([Problem(table_name, "must be a table", table)])
-        disp, _ = validate_table(mod.PROTOCOL, {k: v for k, v in table.items() if k not in own})
+        disp, _ = (mod.parse_protocol(table) if hasattr(mod, "parse_protocol") else
+                   validate_table(mod.PROTOCOL, {k: v for k, v in table.items() if k not in own}))
         if kind == "compare-heat-models":
             mod.parse_models(table.get("models"))
         return disp
