@@ -318,6 +318,14 @@ def _predict(hist: list[tuple[float, np.ndarray]], t: float, degree: int) -> tup
     return out, len(pts) - 1
 
 
+def _imbalance(energies: Mapping[str, float], stored: float) -> float:
+    """|stored − (in − out)| relative to the gross heat flow (sum of the magnitudes)."""
+    d_in = energies["heater_J"] + energies["source_J"]
+    d_out = sum(v for k, v in energies.items() if k.startswith("loss_"))
+    gross = sum(abs(v) for v in energies.values()) + abs(stored)
+    return abs(stored - (d_in - d_out)) / gross if gross > 0 else 0.0
+
+
 def integrate(system: HeatSystem, waveform: Waveform, theta0: np.ndarray, control: StepControl,
               scheme: str = "bdf2", probes: Mapping[str, np.ndarray] | None = None,
               update: Callable[[float, np.ndarray], HeatSystem | None] | None = None) -> TransientResult:
@@ -452,23 +460,15 @@ def integrate(system: HeatSystem, waveform: Waveform, theta0: np.ndarray, contro
             qin0 = in_rates(P_now)
             inc = {"heater_J": 0.5 * h * (qin0[0] + qin1[0]), "source_J": 0.5 * h * (qin0[1] + qin1[1]),
                    **{f"loss_{k}_J": 0.5 * h * (L_now[k] + L1[k]) for k in L1}}
-        d_stored = float(cw @ delta)
-        d_in = inc["heater_J"] + inc["source_J"]
-        d_out = sum(v for k, v in inc.items() if k.startswith("loss_"))
-        gross = abs(inc["heater_J"]) + abs(inc["source_J"]) + sum(abs(v) for k, v in inc.items()
-                                                                   if k.startswith("loss_")) + abs(d_stored)
-        step_err = abs(d_stored - (d_in - d_out)) / gross if gross > 0 else 0.0
+        step_err = _imbalance(inc, float(cw @ delta))
         for k, v in inc.items():
             cum[k] += v
         stored_J = float(cw @ theta1) - e0
         boundary_J = sum(v for k, v in cum.items() if k.startswith("loss_"))
-        gross_cum = abs(cum["heater_J"]) + abs(cum["source_J"]) + sum(abs(v) for k, v in cum.items()
-                                                                       if k.startswith("loss_")) + abs(stored_J)
-        cum_err = abs(stored_J - (cum["heater_J"] + cum["source_J"] - boundary_J)) / gross_cum if gross_cum else 0.0
+        cum_err = _imbalance(cum, stored_J)
         # accept
         steps += 1
-        theta_prev, t_prev = theta, t
-        theta, t = theta1, (target if h == target - t_prev else t1)
+        theta, t = theta1, (target if h == target - t else t1)
         r_now = f1 - sysm.K @ theta
         L_now, P_now = L1, P1
         inc_prev = inc
