@@ -213,3 +213,23 @@ def test_generic_integrator_scalar_ode():
     res = integrate(sysm, PowerStep(0.0, P), np.zeros(1), StepControl(t_end=5.0, dt_initial=1e-6, tolerance=1e-7))
     assert res.final[0] == pytest.approx(P / k * (1 - np.exp(-k * 5.0 / c)), rel=1e-5)
     energy_ok(res)
+
+
+@pytest.mark.parametrize("scheme", list(SCHEMES))
+def test_quasi_static_load_update_keeps_the_balance(scheme):
+    """An ABS load replaced at a store time (quasi-static coupling): the energy audit holds across
+    the operator change and the run ends on the steady state of the new load."""
+    body = slab_body(60e-6, hz=6e-6)
+    tr = BodyTransient(body, AbsLoad(htc=1e5))
+    calls = []
+
+    def update(t, theta):
+        calls.append(t)
+        return AbsLoad(htc=3e5, sink_temperature=305.0) if len(calls) == 1 else None
+
+    res = tr.run(PowerStep(0.0, 2e-3), StepControl(t_end=1.0, dt_initial=1e-8, tolerance=1e-5,
+                                                   store_times=(1e-4, 1e-3)), scheme, update=update)
+    assert calls == [1e-4, 1e-3] and len(res.updates) == 1
+    energy_ok(res)
+    th = tr.steady(2e-3)   # tr.system is now the updated load's
+    assert np.abs(res.final - th).max() < 1e-6 * np.abs(th).max()

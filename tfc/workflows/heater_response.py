@@ -179,9 +179,13 @@ def run_heater_response(doc: dict, *, base_dir: Path = Path("."), out_root=None)
             point = path.solve(P_ref)
             resp = _Response(model, point, pr)
         t_end = pr.t_end
-        stores = store_times(pr.store_from, t_end, pr.store_per_decade)
-        if mode == "pulse-train":
-            stores = tuple(sorted(set(stores) | set(wave.breakpoints) - {0.0}))
+        # log-spaced store times after t = 0 and after every power jump (each pulse edge)
+        starts = sorted({0.0} | {b for b in wave.breakpoints if 0.0 < b < t_end})
+        stores = set(starts[1:])
+        for s0, s1 in zip(starts, starts[1:] + [t_end]):
+            if s1 - s0 > pr.store_from:
+                stores |= {s0 + d for d in store_times(pr.store_from, s1 - s0, pr.store_per_decade)}
+        stores = tuple(sorted(stores))
         fly_state: dict[str, Any] = {"prev": point.static, "rows": [], "fields": {}, "u": [], "series": []}
 
         def at_store(t, theta):
