@@ -6,7 +6,8 @@ prints one JSON line per grid: grid, fh_nm, pitch_urad, roll_urad, min_spacing_n
 wall_s (attitude solve incl. grid set-up), peak_rss_MB (resource.getrusage high-water mark of a
 fresh process per grid, so each grid's figure is its own; the 769² target is ≤ 700 MB, issue 17)
 and import_rss_MB (the same process before the solve: interpreter, numpy, scipy, tfc),
-factorizations (sparse LUs of the Reynolds Jacobian in the whole attitude solve; ``--chord R``:
+factorizations (sparse LUs of the Reynolds Jacobian in the whole attitude solve; lu_nnz: nnz(L + U)
+of the last, the SuperLU factor whose build alone peaks at ≈ 15 bytes per entry; ``--chord R``:
 chord steps in the pressure solves, ``newton_pressure(chord_ratio=R)``, issue 18 item 4) and the
 load average.
 
@@ -36,7 +37,8 @@ def main(argv=None) -> int:
     ap.add_argument("--slip-model", default=None)
     ap.add_argument("--face-model", default=None, choices=("average", "series"))
     ap.add_argument("--n-sub", type=int, default=None)
-    ap.add_argument("--shear-moment", action="store_true", help="shear moment about the pivot in the balance (as CML)")
+    ap.add_argument("--no-shear-moment", action="store_true",
+                    help="leave the shear moment about the pivot out of the balance (in by default, as CML)")
     ap.add_argument("--ref", default=str(REF))
     ap.add_argument("--profile", type=int, default=None, help="cProfile one grid size and print the top entries")
     ap.add_argument("--chord", type=float, default=None,
@@ -45,18 +47,20 @@ def main(argv=None) -> int:
                     help="solve every grid in this process (peak RSS is then the largest so far)")
     a = ap.parse_args(argv)
     ref = Path(a.ref)
-    if not (ref / "rail.dat").exists():
+    rail = next((ref / n for n in ("rail.dat", "Rail.dat") if (ref / n).exists()), None)
+    run = next((ref / n for n in ("run.dat", "Run.dat") if (ref / n).exists()), None)
+    if rail is None or run is None:
         print(json.dumps({"skipped": f"{ref} not found"}))
         return 0
-    base = static_problem_from_cml(ref / "rail.dat", ref / "run.dat")
+    base = static_problem_from_cml(rail, run)
     if a.slip_model:
         base = dataclasses.replace(base, slip_model=a.slip_model)
     if a.face_model:
         base = dataclasses.replace(base, face_model=a.face_model)
     if a.n_sub:
         base = dataclasses.replace(base, n_sub=a.n_sub)
-    if a.shear_moment:
-        base = dataclasses.replace(base, shear_moment=True)
+    if a.no_shear_moment:
+        base = dataclasses.replace(base, shear_moment=False)
     if a.profile:
         import cProfile
         import pstats
@@ -100,7 +104,7 @@ def main(argv=None) -> int:
                "iterations": s["iterations"], "newton_iterations": s["newton_iterations"],
                "residual": s["residual"], "wall_s": round(wall, 3),
                "peak_rss_MB": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1),
-               "import_rss_MB": round(import_rss, 1), "factorizations": count[0], "chord_ratio": a.chord,
+               "import_rss_MB": round(import_rss, 1), "factorizations": count[0], "lu_nnz": count[1], "chord_ratio": a.chord,
                "load_average_1min": round(os.getloadavg()[0], 2)}
         results.append(row)
         print(json.dumps(row), flush=True)
@@ -112,12 +116,14 @@ def _count_factorizations(chord_ratio: float | None) -> list[int]:
     """Count the Reynolds-Jacobian LUs (wraps ``factorize`` where the static solver calls it)."""
     from tfc.airbearing import reynolds, steady
 
-    count = [0]
+    count = [0, 0]   # factorizations, nnz(L + U) of the last one
     inner = reynolds.factorize
 
     def counted(*args, **kw):
         count[0] += 1
-        return inner(*args, **kw)
+        lu = inner(*args, **kw)
+        count[1] = int(lu.nnz)
+        return lu
 
     reynolds.factorize = steady.factorize = counted
     if chord_ratio is not None:

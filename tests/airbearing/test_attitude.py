@@ -25,8 +25,11 @@ def test_equilibrium_and_tolerance(two_rail_slider, method):
     assert r.history[-1]["residual"] < 1e-8
     F, Mp, Mr = ab.forces(r.pressure, 0.5 * ab.L + 20e-6, 0.5 * ab.W)
     assert F == pytest.approx(20e-3, rel=1e-8)
-    assert Mp + 0.2e-6 == pytest.approx(0.0, abs=1e-8 * 20e-3 * ab.L)
-    assert Mr + 0.05e-6 == pytest.approx(0.0, abs=1e-8 * 20e-3 * ab.W)
+    # with the moment of the shear about the pivot, lever = slider thickness (on by default)
+    zl = two_rail_slider.thickness
+    assert ab.pivot_height == zl > 0
+    assert Mp + 0.2e-6 - zl * r.shear_x == pytest.approx(0.0, abs=1e-8 * 20e-3 * ab.L)
+    assert Mr + 0.05e-6 - zl * r.shear_y == pytest.approx(0.0, abs=1e-8 * 20e-3 * ab.W)
     s = r.summary()
     for key in ("fh_nm", "poi_fh_nm", "pitch_urad", "roll_urad", "min_spacing_nm", "min_spacing_x_mm",
                 "min_spacing_y_mm", "load_gf", "iterations", "grid", "wall_s"):
@@ -68,8 +71,9 @@ def test_use_stiffness_torques(two_rail_slider):
                           pitch_stiffness=1e-3, roll_stiffness=1e-3, pitch_torque=5.0)  # torque ignored
     r = ab.solve_attitude(susp, Attitude(20e-9, 100e-6, 0.0), tol=1e-9)
     _, Mp, Mr = ab.forces(r.pressure, *ab.load_point(susp))
-    assert Mp + (150e-6 - r.pitch) * 1e-3 == pytest.approx(0, abs=1e-8 * 20e-3 * ab.L)
-    assert Mr + (10e-6 - r.roll) * 1e-3 == pytest.approx(0, abs=1e-8 * 20e-3 * ab.W)
+    zl = ab.pivot_height   # the shear moment about the pivot (default)
+    assert Mp + (150e-6 - r.pitch) * 1e-3 - zl * r.shear_x == pytest.approx(0, abs=1e-8 * 20e-3 * ab.L)
+    assert Mr + (10e-6 - r.roll) * 1e-3 - zl * r.shear_y == pytest.approx(0, abs=1e-8 * 20e-3 * ab.W)
 
 
 def test_attitude_grid_convergence(smooth_slider):

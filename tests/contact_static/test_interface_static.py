@@ -101,6 +101,7 @@ def test_load_balance_with_contact_and_strong_adhesion(femto):
         xp, yp = solver.load_point(pb.suspension)
         fa = solver.forces(res.pressure, xp, yp)
         tp, tr, _, _ = pb.suspension.torques(res.pitch, res.roll)
+        tp, tr = tp - solver.pivot_height * res.shear_x, tr - solver.pivot_height * res.shear_y  # shear moment
         assert abs(fa[1] + res.contact_pitch_moment - res.adhesion_pitch_moment + tp) < 1e-7 * res.preload * solver.L
         assert abs(fa[2] + res.contact_roll_moment - res.adhesion_roll_moment + tr) < 1e-7 * res.preload * solver.W
         assert res.contact_area > 0 and contact_onset(res)
@@ -281,6 +282,37 @@ def test_rpm_continuation_and_spacing_scan_case3():
         if contact_onset(r) and r.fh > 3.0e-9:
             assert any(abs(r.fh - q.fh) < 1e-5 * q.fh for q in scan.roots)
     assert np.all(np.isfinite(scan.force_residual)) and {"roots", "h_range_nm"} <= set(scan.summary())
+
+
+def test_spacing_scan_traces_the_fold_into_heavy_contact_case3():
+    """Case 3 at 2650 rpm, 25², spacings 2–8 nm: below h_TEC ≈ 2.45 nm the moment-balanced curve
+    folds (no pitch balances the moments at a fixed h_TEC; the natural sweep fails there), so the
+    scan traces it by pseudo-arclength through the fold and finds the contact roots on its far side:
+    a stable one at 2.54 nm carried by ≈ 0.23 N of asperity contact against ≈ 0.26 N of adhesion,
+    and an unstable one next to it, besides the unstable onset root and the flying root. Every
+    reported root balances force and moments. (The balance without the shear moment about the
+    pivot, as the case was first reported; with it the two contact roots have merged and vanished
+    at this speed: the curve's force residual peaks at −0.02 mN there.)"""
+    from tfc.airbearing.interface_static import equilibria_in_spacing
+
+    case = load_case("builtin:femto-tfc", KE_CASE)
+    iface = InterfaceParameters.from_dict({**KE, "preset": "dissertation-case-3"})
+    pb = static_problem_from_case(case)
+    ab = ContactAwareAirBearing(pb.slider, make_grid(pb.slider, N, N, "graded"), _cond(pb, 2650.0),
+                                pb.slip_model, interface=iface, shear_moment=False)
+    scan = equilibria_in_spacing(ab, pb.suspension, np.linspace(2.0e-9, 8.0e-9, 13),
+                                 initial=Attitude(8e-9, pb.initial.pitch, pb.initial.roll))
+    assert not np.all(np.isfinite(scan.force_residual))          # the natural sweep stops at the fold
+    assert [r.stable for r in scan.roots] == [True, False, False, True]
+    contact = scan.roots[0]
+    assert contact.fh == pytest.approx(2.540e-9, abs=0.005e-9) and contact.contact_force > 0.1
+    assert contact.contact_force > 100 * scan.roots[2].contact_force
+    F0 = pb.suspension.preload
+    for r in scan.roots:                 # each is a root of the full balance, not only of g
+        b = ab.balance(Attitude(r.fh, r.pitch, r.roll), pb.suspension, None, r.pressure, tol=1e-12)
+        assert np.abs(b["G"] / np.array([F0, F0 * ab.L, F0 * ab.W])).sum() < 1e-6
+        assert r.load + r.contact_force - r.adhesion_force == pytest.approx(F0, rel=1e-5)
+    assert len({round(r.fh * 1e12) for r in scan.roots}) == 4       # distinct
 
 
 def test_natural_continuation_without_folds(femto):

@@ -57,6 +57,30 @@ def test_settles_to_the_static_solution(mtp_static):
     assert r.summary()["mean_iterations_per_step"] < 6
 
 
+def test_static_flying_attitude_is_a_rest_state_with_the_shear_moment(mtp_static):
+    """The static balance includes the moment of the air shear about the pivot (lever: the slider
+    thickness, default); the 3-DOF equations carry the same moment (the shear at the ABS, −h_abs F_x,
+    and the in-plane reaction at the pivot, −h_top F_x), so the slider started at the static attitude
+    stays there (to 1e-12 µrad). Without the pivot's reaction (moment arm h_abs only) it pitches by 3.3 µrad
+    and the transducer spacing moves 0.5 nm within these 20 µs."""
+    from tfc.dynamics.slider_eom import pivot_reaction
+
+    pb, ab, res = mtp_static
+    assert ab.shear_moment and res.shear_x > 0
+    t51 = Suspension.table_5_1()
+    cs = _slider(pb, ab, res, k_z=t51.k_z, c_z=t51.c_z, k_pitch=t51.k_pitch, k_roll=t51.k_roll,
+                 c_pitch=t51.c_pitch, c_roll=t51.c_roll)
+    r = cs.run(20e-6, 1e-6)
+    h = r.history
+    assert np.max(np.abs(h["pitch"] - res.pitch)) < 2e-3 * 1e-6
+    assert np.max(np.abs(h["fh_transducer"] - cs._ref_info["fh_transducer"])) < 1e-4 * 1e-9
+    # the pivot's share of the shear moment is what the static balance needs of it
+    b = cs.body
+    dq = pivot_reaction(b, res.shear_x, res.shear_y)
+    assert dq[0] == pytest.approx(-b.h_top * res.shear_x) and dq[0] < 0
+    assert b.h_abs + b.h_top == pytest.approx(ab.pivot_height, rel=1e-9)
+
+
 def _fit_eigenvalue(t, Y, lam0):
     """Least-squares fit of Re(A e^{λt}) + c per channel (variable projection over the
     amplitudes; c takes up the small mean shift of the film's quadratic nonlinearity)."""
@@ -166,8 +190,11 @@ def test_six_dof_film_modes_keep_the_air_bearing_modes(mtp_static):
     suspension. Without in-plane springs the air-bearing modes are the 3-DOF ones and carry no
     in-plane motion; with the Table 5.1 in-plane springs the suspension modes (observed 7.58 and
     7.97 kHz, participation 1.0) are reported besides them, and the air-bearing modes move by
-    < 0.1 %."""
+    < 0.1 %. (The identity with the 3-DOF modes holds for the balance without the shear moment
+    about the pivot: with it the 3-DOF slider is held at the pivot in plane, the free 6-DOF one is not.)"""
     pb, ab, res = mtp_static
+    ab = StaticAirBearing(pb.slider, ab.grid, pb.conditions, pb.slip_model, shear_moment=False)
+    res = ab.solve_attitude(pb.suspension, pb.initial, tol=1e-8)
     t51 = Suspension.table_5_1()
     springs = dict(k_z=t51.k_z, c_z=t51.c_z, k_pitch=t51.k_pitch, k_roll=t51.k_roll, c_pitch=t51.c_pitch,
                    c_roll=t51.c_roll)
@@ -205,10 +232,12 @@ def test_linearized_air_bearing_at_the_mass_centre(mtp_static):
     for s in (1, -1):
         q = cs.q_ref.copy()
         q[0] += s * dz
-        p = ab.solve_pressure(cs.attitude(q), None, res.pressure).p
-        dp = (p - ab.cond.p0) * ab.cv_area
+        sol = ab.solve_pressure(cs.attitude(q), None, res.pressure)
+        dp = (sol.p - ab.cond.p0) * ab.cv_area
         X, Y = ab.X, ab.Y
-        f.append(np.array([dp.sum(), (dp * (b.x_g - X)).sum(), (dp * (b.y_g - Y)).sum()]))
+        # with the shear's moment about the pivot (default; 3-DOF: all of it)
+        f.append(np.array([dp.sum(), (dp * (b.x_g - X)).sum(), (dp * (b.y_g - Y)).sum()])
+                 + np.r_[0.0, ab.shear_torques(sol)])
     col = (f[0] - f[1]) / (2 * dz)
     assert np.allclose(col, cs.J_ab[:, 0], rtol=1e-4, atol=1e-6 * abs(col[0]))
 

@@ -44,5 +44,6 @@ def test_in_plane_static_deflection_by_air_shear(mtp_case):
     off, down = offtrack_downtrack(h["x"][-1], h["y"][-1], h["yaw"][-1], gc, pb.conditions.skew)
     assert math.isclose(h["offtrack"][-1], float(off), rel_tol=1e-12, abs_tol=1e-18)
     assert math.isclose(h["downtrack"][-1], float(down), rel_tol=1e-12, abs_tol=1e-18)
-    # the shear moment −h_abs F_x (absent in the static balance) tilts the slider a little
+    # the static balance has the shear moment about the pivot too: the in-plane springs at the
+    # load point carry it here, so the attitude stays that of the static solution
     assert abs(h["fh_transducer"][-1] - cs._ref_info["fh_transducer"]) < 1e-9

@@ -40,7 +40,7 @@ def _options(cmd):
 COVERED = {
     "static": {"--grid", "--grid-kind", "--slip-model", "--face-model", "--no-vtu", "--no-png", "--set", "--out",
                "--json", "--rail", "--run",
-               "--roots", "--shear-moment"},     # tests/airbearing/test_static_cli.py, test_shear_moment.py
+               "--roots", "--no-shear-moment"},     # tests/airbearing/test_static_cli.py, test_shear_moment.py
     "thermal": {"--power-mW", "--abs-htc-W-m2K", "--abs-htc-file", "--constraint", "--grid", "--mesh-resolution",
                 "--no-vtu", "--no-png", "--set", "--out", "--json", "--voltage-V"},
     "check": {"--set", "--json"},

@@ -87,10 +87,8 @@ class SuspensionLoad:
     edge, +y to the outer edge). The applied torques act in the pitch-up (leading edge away from
     the disk) and roll-up (inner edge away) senses: ``pitch_torque`` (xfs), ``roll_torque`` (yfs),
     or, with ``use_stiffness``, ``(pitch_static − θ)·pitch_stiffness`` and
-    ``(roll_static − φ)·roll_stiffness``. Equilibrium: air force = preload, air moment + torque = 0.
-    ``shear_pitch_torque``/``shear_roll_torque`` are added to either form: the moment of the ABS
-    shear force about the pivot on the slider's back face (set by :func:`tfc.airbearing.setup.solve_static`
-    when the problem asks for it, ``StaticProblem.shear_moment``).
+    ``(roll_static − φ)·roll_stiffness``. Equilibrium: air force = preload, air moment + torque
+    (+ the shear's moment about the pivot, :class:`tfc.airbearing.shear.ShearMoment`) = 0.
     """
 
     preload: float
@@ -103,16 +101,14 @@ class SuspensionLoad:
     pitch_stiffness: float = 0.0
     roll_stiffness: float = 0.0
     use_stiffness: bool = False
-    shear_pitch_torque: float = 0.0
-    shear_roll_torque: float = 0.0
 
     def torques(self, pitch: float, roll: float) -> tuple[float, float, float, float]:
         """(T_p, T_r, ∂T_p/∂θ, ∂T_r/∂φ)."""
         if self.use_stiffness:
-            return ((self.pitch_static - pitch) * self.pitch_stiffness + self.shear_pitch_torque,
-                    (self.roll_static - roll) * self.roll_stiffness + self.shear_roll_torque,
+            return ((self.pitch_static - pitch) * self.pitch_stiffness,
+                    (self.roll_static - roll) * self.roll_stiffness,
                     -self.pitch_stiffness, -self.roll_stiffness)
-        return self.pitch_torque + self.shear_pitch_torque, self.roll_torque + self.shear_roll_torque, 0.0, 0.0
+        return self.pitch_torque, self.roll_torque, 0.0, 0.0
 
     @classmethod
     def from_obj(cls, s: Any) -> "SuspensionLoad":

@@ -291,7 +291,8 @@ class ContactAwareAirBearing(StaticAirBearing):
     @classmethod
     def from_solver(cls, ab: StaticAirBearing, interface: Any = None, **kwargs: Any) -> "ContactAwareAirBearing":
         """A contact-aware solver on the same slider, grid, conditions and slip model as ``ab``."""
-        opts = {"n_sub": ab.n_sub, "tol": ab.tol, "max_newton": ab.max_newton, "face_model": ab.face_model}
+        opts = {"n_sub": ab.n_sub, "tol": ab.tol, "max_newton": ab.max_newton, "face_model": ab.face_model,
+                "shear_moment": ab.shear_moment}
         opts.update(kwargs)
         return cls(ab.slider, ab.grid, ab.cond, ab.model, interface=interface, **opts)
 
@@ -347,6 +348,9 @@ class ContactAwareAirBearing(StaticAirBearing):
         """Sub-cell spacings of :meth:`StaticAirBearing.segment_spacing`, clamped like :meth:`spacing`."""
         return self._clamp(super().segment_spacing(attitude, added_height))  # type: ignore[misc]
 
+    def _spacing_moves(self, h: np.ndarray) -> np.ndarray | None:
+        return h > self.spacing_floor if self._clamping() else None
+
     def attitude_sensitivity(self, sol: PressureSolution, xp: float, yp: float,
                              added_height: np.ndarray | None = None) -> np.ndarray:
         """Air stiffness as :meth:`StaticAirBearing.attitude_sensitivity`; faces (and sub-cells)
@@ -389,12 +393,13 @@ class ContactAwareAirBearing(StaticAirBearing):
         il = self.interface_loads(self.interface_spacing(attitude, added_height), xp, yp)
         tp, tr, dtp, dtr = susp.torques(attitude.pitch, attitude.roll)
         G = fa + il.net + np.array([-F0, tp, tr])
+        G[1:] += self.shear_torques(sol)   # the shear moment about the pivot (ShearMoment)
         out = {"sol": sol, "air": fa, "interface": il, "G": G,
                "residual": G / np.array([F0, F0 * self.L, F0 * self.W])}
         if jacobian:
             K = self.attitude_sensitivity(sol, xp, yp, added_height)
             out["K_air"] = K
-            out["J"] = K + il.stiffness + np.diag([0.0, dtp, dtr])
+            out["J"] = K + self.shear_stiffness(sol) + il.stiffness + np.diag([0.0, dtp, dtr])
         return out
 
     # ------------------------------------------------------------------------------------------
@@ -464,7 +469,7 @@ class ContactAwareAirBearing(StaticAirBearing):
                     hist[-1]["residual"] = res
                 Kair = self.attitude_sensitivity(b["sol"], xp, yp, added_height)
                 _, _, dtp, dtr = susp.torques(q[1], q[2])
-                J = Kair + b["interface"].stiffness + np.diag([0.0, dtp, dtr])
+                J = Kair + self.shear_stiffness(b["sol"]) + b["interface"].stiffness + np.diag([0.0, dtp, dtr])
                 if res < tol:
                     break
                 if it == max_iterations:
@@ -1016,7 +1021,7 @@ def continuation_in_rpm(case_or_problem: Any, rpms: Sequence[float], interface: 
         kind = pb.grid_kind if pb.grid_kind in ("uniform", "graded") else "graded"
         grid = make_grid(pb.slider, int(nx or pb.nx), int(ny or pb.ny), kind)
     opts = {"spacing_floor": spacing_floor}
-    for k in ("face_model", "n_sub"):
+    for k in ("face_model", "n_sub", "shear_moment"):
         if hasattr(pb, k):
             opts[k] = getattr(pb, k)
     lv = sorted({float(r) for r in rpms}, reverse=True)
@@ -1124,27 +1129,84 @@ def equilibria_in_spacing(ab: ContactAwareAirBearing, suspension: Any, h_values:
         else:
             log.info("spacing scan: the moment balance did not converge at h_TEC = %.4g nm", h * 1e9)
             th, ph = (pitch[k - 1], roll[k - 1]) if k and np.isfinite(pitch[k - 1]) else (a0.pitch, a0.roll)
+    # the moment-balanced curve as a sequence of (h, θ, φ, g): the natural sweep up to its first
+    # failure, then (where the curve folds in h: heavy contact) its pseudo-arclength trace
+    ok = np.isfinite(g)
+    first_bad = int(np.argmin(ok)) if not ok.all() else hs.size
+    curve = [(hs[k], pitch[k], roll[k], g[k]) for k in range(first_bad)]
+    if first_bad < hs.size and first_bad >= 1:
+        log.info("spacing scan: the moment-balanced curve folds near h_TEC = %.4g nm; tracing it by "
+                 "pseudo-arclength", hs[first_bad] * 1e9)
+        curve += _trace_moment_curve(ab, susp, added_height, curve[-1], hs, tol, p_last=p)
+    # the natural points after a failure (a separate piece of the curve) bracket roots among themselves
+    tail = [(hs[k], pitch[k], roll[k], g[k]) for k in range(first_bad, hs.size)]
     roots: list = []
-    for k in range(hs.size - 1):
-        g0, g1 = g[k], g[k + 1]
-        if not (np.isfinite(g0) and np.isfinite(g1)) or g0 * g1 > 0:
-            continue
-        w = g0 / (g0 - g1) if g0 != g1 else 0.5
-        att = Attitude(hs[k] + w * (hs[k + 1] - hs[k]), pitch[k] + w * (pitch[k + 1] - pitch[k]),
-                       roll[k] + w * (roll[k + 1] - roll[k]))
-        try:
-            res = ab.solve_attitude(susp, att, added_height, tol=tol)
-        except Exception as e:             # noqa: BLE001 - a failed polish drops that bracket only
-            log.info("spacing scan: no root polished in [%.4g, %.4g] nm (%s)", hs[k + 1] * 1e9, hs[k] * 1e9, e)
-            continue
-        lo, hi = hs[k + 1], hs[k]
-        slack = 0.05 * (hi - lo)
-        if not (lo - slack <= res.fh <= hi + slack):
-            continue
-        if any(abs(res.fh - q.fh) < 1e-3 * (hi - lo) for q in roots):
-            continue
-        roots.append(res)
+    for piece in (curve, tail):
+        for a, b in zip(piece[:-1], piece[1:]):
+            if not (np.isfinite(a[3]) and np.isfinite(b[3])) or a[3] * b[3] > 0:
+                continue
+            w = a[3] / (a[3] - b[3]) if a[3] != b[3] else 0.5
+            att = Attitude(*(a[i] + w * (b[i] - a[i]) for i in range(3)))
+            try:
+                res = ab.solve_attitude(susp, att, added_height, tol=tol)
+            except Exception as e:             # noqa: BLE001 - a failed polish drops that bracket only
+                log.info("spacing scan: no root polished between h_TEC %.4g and %.4g nm (%s)", a[0] * 1e9,
+                         b[0] * 1e9, e)
+                continue
+            lo, hi = min(a[0], b[0]), max(a[0], b[0])
+            slack = 0.05 * (hs[0] - hs[-1]) / (hs.size - 1)
+            if not (lo - slack <= res.fh <= hi + slack):
+                continue
+            if any(abs(res.fh - q.fh) < 1e-4 * (hs[0] - hs[-1]) and abs(res.pitch - q.pitch) < 1e-3 * abs(q.pitch)
+                   for q in roots):
+                continue
+            roots.append(res)
     return SpacingScan(hs, g, pitch, roll, sorted(roots, key=lambda r: r.fh))
+
+
+class _MomentCurve:
+    """The moment balance M_p + T_p = 0, M_r + T_r = 0 at a given h_TEC as a continuation problem
+    in λ = h_TEC (nm), x = (θL, φW) (nm of edge motion), residual scaled by (F0 L, F0 W)."""
+
+    def __init__(self, ab, susp, added_height, p):
+        self.ab, self.susp, self.added, self.p = ab, susp, added_height, p
+        F0 = float(susp.preload)
+        self.rs = np.array([F0 * ab.L, F0 * ab.W])
+        self.xs = np.array([1e-9 / ab.L, 1e-9 / ab.W])     # (θ, φ) = xs * x
+        self.g: dict = {}                                  # (λ, x) → the force residual F_tot − F0
+
+    def attitude(self, x, lam) -> Attitude:
+        return Attitude(float(lam) * 1e-9, float(x[0] * self.xs[0]), float(x[1] * self.xs[1]))
+
+    def evaluate(self, x, lam, want_lam=False):
+        b = self.ab.balance(self.attitude(x, lam), self.susp, self.added, self.p)
+        self.p = b["sol"].p
+        self.g[(float(lam), float(x[0]), float(x[1]))] = float(b["G"][0])
+        J = b["J"]
+        r = b["G"][1:] / self.rs
+        Jx = J[1:, 1:] * self.xs[None, :] / self.rs[:, None]
+        Jl = J[1:, 0] * 1e-9 / self.rs
+        return r, Jx, Jl
+
+
+def _trace_moment_curve(ab, susp, added_height, start, hs, tol, p_last=None, max_steps=None):
+    """Pseudo-arclength trace (:func:`_arclength`) of the moment-balanced curve from ``start`` =
+    (h, θ, φ, g) toward smaller h, through its folds, while h stays in the scan's range
+    → [(h, θ, φ, g), ...] (the start excluded)."""
+    prob = _MomentCurve(ab, susp, added_height, p_last)
+    x0 = np.array([start[1], start[2]]) / prob.xs
+    dh = float(hs[0] - hs[-1]) * 1e9 / (hs.size - 1)
+    lo, hi = float(hs[-1]) * 1e9, float(hs[0]) * 1e9
+    ys = _arclength(prob, x0, float(start[0]) * 1e9, lo - 1e-9 * dh, hi + 1e-9 * dh, -1.0, ds=0.5 * dh,
+                    ds_min=1e-4 * dh, ds_max=dh, max_steps=max_steps or 6 * hs.size, tol=1e-2 * tol)
+    out = []
+    for x, lam in ys[1:]:
+        gk = prob.g.get((float(lam), float(x[0]), float(x[1])))
+        if gk is None:
+            continue
+        a = prob.attitude(x, lam)
+        out.append((a.h_tec, a.pitch, a.roll, gk))
+    return out
 
 
 __all__ = ["ContactAwareAirBearing", "ContactStaticResult", "InterfaceLoads", "ContinuationResult",

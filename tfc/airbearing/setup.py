@@ -8,7 +8,7 @@ a second solve on a grid adapted to the first pressure field (warm-started by in
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -43,8 +43,8 @@ class StaticProblem:
     n_sub: int = 4
     interface: Any = None  # InterfaceParameters: contact/adhesion in the balance (spec §6.6)
     #: include the moment of the ABS shear force about the pivot (on the back face, a lever arm of
-    #: the slider thickness) in the pitch/roll balance, as CML Air does (docs/airbearing.md)
-    shear_moment: bool = False
+    #: the slider thickness) in the pitch/roll balance, as CML Air does (tfc.airbearing.shear.ShearMoment)
+    shear_moment: bool = True
 
     def describe(self) -> dict:
         c, s = self.conditions, self.suspension
@@ -126,55 +126,12 @@ def make_air_bearing(pb: StaticProblem, grid: ABSGrid) -> StaticAirBearing:
         from .interface_static import ContactAwareAirBearing
 
         return ContactAwareAirBearing(pb.slider, grid, pb.conditions, pb.slip_model, interface=pb.interface,
-                                      face_model=pb.face_model, n_sub=pb.n_sub)
-    return StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model, face_model=pb.face_model, n_sub=pb.n_sub)
-
-
-def solve_attitude_with_shear_moment(ab: StaticAirBearing, suspension: SuspensionLoad, initial: Attitude,
-                                     added_height=None, p_init=None, *, pivot_height: float, tol: float = 1e-5,
-                                     max_iterations: int = 60, max_outer: int = 20) -> StaticResult:
-    r"""Flying attitude with the moment of the ABS shear force about the pivot in the balance.
-
-    The pivot (the suspension's dimple) touches the slider's back face, ``pivot_height`` (the
-    slider thickness z_l) above the ABS, so the shear force :math:`(F_{sx}, F_{sy})` of the air on
-    the ABS adds :math:`-z_l F_{sx}` to the pitch-up and :math:`-z_l F_{sy}` to the roll-up moment:
-    :math:`M_p + T_p - z_l F_{sx} = 0`, :math:`M_r + T_r - z_l F_{sy} = 0` (CML Air's balance).
-    Solved by a fixed point on that torque (the shear changes little with the attitude), each
-    pass warm-started from the last; converged when the torque change is below ``tol``
-    in the attitude residual's measure (|ΔT_p|/L + |ΔT_r|/W)/F0.
-    """
-    from ..errors import ConvergenceError
-
-    base = SuspensionLoad.from_obj(suspension)
-    zl = float(pivot_height)
-    L, W, F0 = ab.L, ab.W, base.preload
-    tp = tr = 0.0
-    att, p, wall, its, newton = initial, p_init, 0.0, 0, 0
-    hist = []
-    for k in range(max_outer):
-        susp = replace(base, shear_pitch_torque=tp, shear_roll_torque=tr)
-        res = ab.solve_attitude(susp, att, added_height, p, tol=tol, max_iterations=max_iterations)
-        wall, its, newton = wall + res.wall_s, its + res.iterations, newton + res.newton_iterations
-        tp_new, tr_new = -zl * res.shear_x, -zl * res.shear_y
-        change = (abs(tp_new - tp) / L + abs(tr_new - tr) / W) / F0
-        hist.append({"pass": k, "shear_pitch_torque_uNm": tp_new * 1e6, "shear_roll_torque_uNm": tr_new * 1e6,
-                     "change": change})
-        log.info("shear moment pass %d: T_shear = (%.5g, %.5g) uN m, change %.2e", k, tp_new * 1e6,
-                 tr_new * 1e6, change)
-        if change < tol:
-            res.wall_s, res.iterations, res.newton_iterations = wall, its, newton
-            res.history = list(res.history) + hist
-            return res
-        tp, tr = tp_new, tr_new
-        att, p = Attitude(res.fh, res.pitch, res.roll), res.pressure
-    raise ConvergenceError("shear moment about the pivot", hist, f"no convergence in {max_outer} passes")
+                                      face_model=pb.face_model, n_sub=pb.n_sub, shear_moment=pb.shear_moment)
+    return StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model, face_model=pb.face_model, n_sub=pb.n_sub,
+                            shear_moment=pb.shear_moment)
 
 
 def _attitude(pb: StaticProblem, ab: StaticAirBearing, initial: Attitude, added_height, p_init) -> StaticResult:
-    if pb.shear_moment:
-        return solve_attitude_with_shear_moment(ab, pb.suspension, initial, added_height, p_init,
-                                                pivot_height=float(getattr(pb.slider, "thickness", 0.0)),
-                                                tol=pb.tolerance, max_iterations=pb.max_iterations)
     return ab.solve_attitude(pb.suspension, initial, added_height, p_init, tol=pb.tolerance,
                              max_iterations=pb.max_iterations)
 

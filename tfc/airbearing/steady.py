@@ -19,6 +19,7 @@ from ..geometry.grid import ABSGrid
 from ..progress import VERBOSE, progress
 from .conditions import Attitude, OperatingConditions, SuspensionLoad
 from .flow_factors import FlowFactor, get_slip_model
+from .shear import ShearMoment
 from .reynolds import (CrashWatch, FluxNetwork, NewtonInfo, check_spacing, face_fluxes, factorize, newton_pressure,
                        series_face_fluxes)
 from ..threads import blas_limited
@@ -58,6 +59,8 @@ class PressureSolution:
     lu: Any = field(repr=False, default=None)
     fluxes: Any = field(repr=False, default=None)
     h_faces: np.ndarray = field(repr=False, default=None)
+    #: dP/dq (n interior, 3) of :meth:`StaticAirBearing.attitude_sensitivity`, kept for the shear stiffness
+    dP_dq: np.ndarray | None = field(repr=False, default=None)
 
 
 class StaticAirBearing:
@@ -84,11 +87,15 @@ class StaticAirBearing:
         which resolves rail edges inside a cell to Δ/n_sub (spec §6.4).
     tol : float
         Pressure Newton tolerance: max |CV net flux| ≤ tol × the largest face flux.
+    shear_moment : bool
+        Include the moment of the ABS shear force about the pivot on the back face (lever: the
+        slider's ``thickness``) in the attitude balance, :class:`~tfc.airbearing.shear.ShearMoment`
+        (default, as CML Air); False gives spec §6.6's balance of pressure moments only.
     """
 
     def __init__(self, slider: Any, grid: ABSGrid, conditions: OperatingConditions,
                  slip_model: str | FlowFactor = "fk-wb2", *, n_sub: int = 4, tol: float = 1e-10,
-                 max_newton: int = 80, face_model: str = "series"):
+                 max_newton: int = 80, face_model: str = "series", shear_moment: bool = True):
         self.slider, self.grid, self.cond = slider, grid, conditions
         self.model = get_slip_model(slip_model) if isinstance(slip_model, str) else slip_model
         self.slip_model_name = self.model.name
@@ -100,6 +107,12 @@ class StaticAirBearing:
         if abs(grid.length - self.L) > 1e-9 * self.L or abs(grid.width - self.W) > 1e-9 * self.W:
             raise ValueError(f"grid {grid.length}x{grid.width} m does not match the slider {self.L}x{self.W} m")
         self._build(int(n_sub))
+        self.shear_moment = bool(shear_moment)
+        self.pivot_height = float(getattr(slider, "thickness", 0.0) or 0.0) if self.shear_moment else 0.0
+        Ux, Uy = conditions.velocity(self.X, self.Y, self.L, self.W)
+        self.shear = ShearMoment(grid, Ux, Uy, lever=self.pivot_height, mu=conditions.viscosity, p0=conditions.p0,
+                                 mean_free_path=conditions.mean_free_path,
+                                 accommodation=getattr(conditions, "accommodation", 1.0))
 
     # ------------------------------------------------------------------------------------
     def _build(self, n_sub: int) -> None:
@@ -336,12 +349,46 @@ class StaticAirBearing:
         Reynolds Jacobian J and :math:`\\partial R/\\partial q = \\sum_f \\partial F_f/\\partial h_f\\,
         \\partial h_f/\\partial q` (exact derivative of the discrete equations).
         """
+        sol.dP_dq = self.pressure_sensitivity(sol)
+        return self.force_weights(xp, yp) @ sol.dP_dq
+
+    def pressure_sensitivity(self, sol: PressureSolution) -> np.ndarray:
+        """:math:`dP/dq = -J^{-1}\\,\\partial R/\\partial q` (n interior nodes, 3) at a converged pressure."""
         hf = sol.h_faces
         ff = self.flux_function(hf, want_dh=True)(*self.net.gather(sol.P_int))
         C = self.net.sensitivity(ff, self.face_basis)
         if sol.lu is None:  # released to save memory (one LU alive at a time): factorize again
             sol.lu = factorize(self.net.jacobian(ff), "attitude sensitivity")
-        return self.force_weights(xp, yp) @ -sol.lu.solve(C)
+        return -sol.lu.solve(C)
+
+    def shear_torques(self, sol: PressureSolution) -> np.ndarray:
+        """(T^s_p, T^s_r) (N m): the moment of the ABS shear about the pivot
+        (:class:`~tfc.airbearing.shear.ShearMoment`; zeros when ``shear_moment`` is off)."""
+        return self.shear.torques(sol.p, sol.h)
+
+    def shear_stiffness(self, sol: PressureSolution) -> np.ndarray:
+        """∂(0, T^s_p, T^s_r)/∂(h_TEC, θ, φ) (3×3) along the Reynolds solution:
+        :math:`\\partial T^s/\\partial q|_P + \\partial T^s/\\partial P\\; dP/dq` (exact; dP/dq of the
+        last :meth:`attitude_sensitivity` of ``sol``)."""
+        K = np.zeros((3, 3))
+        if self.pivot_height == 0.0:
+            return K
+        gP, gq = self._shear_gradients(sol.p, sol.h)
+        V = sol.dP_dq if sol.dP_dq is not None else self.pressure_sensitivity(sol)
+        K[1:] = gP @ V + gq
+        return K
+
+    def _shear_gradients(self, p: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """∂T^s/∂P (2, n interior, scaled pressure P = p/p0) and ∂T^s/∂q at fixed P (2, 3)."""
+        dTp, dTh = self.shear.derivatives(p, h)
+        moving = self._spacing_moves(h)
+        if moving is not None:
+            dTh = dTh * moving
+        return dTp[:, 1:-1, 1:-1].reshape(2, -1) * self.cond.p0, dTh.reshape(2, -1) @ self.node_basis
+
+    def _spacing_moves(self, h: np.ndarray) -> np.ndarray | None:
+        """Nodes whose spacing follows the attitude (None: all; a clamped spacing does not)."""
+        return None
 
     def force_weights(self, xp: float, yp: float) -> np.ndarray:
         """:math:`\\partial(F, M_p, M_r)/\\partial P` (3, n interior nodes) for the scaled pressure
@@ -394,6 +441,8 @@ class StaticAirBearing:
             f = self.forces(s.p, xp, yp)
             tp, tr, _, _ = susp.torques(qv[1], qv[2])
             e = (f + np.array([-F0, tp, tr])) / scale
+            if self.pivot_height:
+                e[1:] += self.shear_torques(s) / scale[1:]
             return s, f, e
 
         ptol = min(self.tol, 1e-2 * tol)   # pressure accuracy well below the attitude tolerance
@@ -438,7 +487,7 @@ class StaticAirBearing:
                                            f"residual {res:.3e} > tolerance {tol:.1e}")
                 sol.lu = None  # K is computed: the trial solves below need not share memory with it
                 _, _, dtp, dtr = susp.torques(q[1], q[2])
-                Jq = (K + np.diag([0.0, dtp, dtr])) / scale[:, None]
+                Jq = (K + self.shear_stiffness(sol) + np.diag([0.0, dtp, dtr])) / scale[:, None]
                 try:
                     dq = np.linalg.solve(Jq, -e)
                 except np.linalg.LinAlgError as exc:
@@ -486,8 +535,9 @@ class StaticAirBearing:
             \quad (H - G J^{-1} C)\,\delta q = -E - G J^{-1}(-R),\quad
             \delta P = -J^{-1}(R + C\,\delta q)
 
-        with C = ∂R/∂q (analytic face derivatives), G = ∂E/∂P (force/moment quadrature), H the
-        suspension-stiffness terms; one LU of J and four back-substitutions per iteration.
+        with C = ∂R/∂q (analytic face derivatives), G = ∂E/∂P (force/moment quadrature, plus the
+        shear moment's ∂T^s/∂P), H = ∂E/∂q at fixed P (suspension stiffness, the shear moment's
+        ∂T^s/∂q, :class:`~tfc.airbearing.shear.ShearMoment`); one LU of J and four back-substitutions per iteration.
         Globalized by the positivity and spacing step limits and a backtracking line search on
         max|R|/s + Σ|E|. Returns (q, PressureSolution, K, iterations, factorizations).
         """
@@ -498,6 +548,11 @@ class StaticAirBearing:
         G = Gu / scale[:, None]
         P = sol.P_int.copy()
         q = np.array(q, dtype=float)
+
+        def full(Pv):
+            p = np.full(self.grid.shape, p0)
+            p[1:-1, 1:-1] = Pv.reshape(self.grid.nx - 2, self.grid.ny - 2) * p0
+            return p
 
         def state(Pv, qv):
             att = Attitude(*qv)
@@ -513,6 +568,8 @@ class StaticAirBearing:
             R = self.net.residual(ff.F)
             tp, tr, _, _ = susp.torques(qv[1], qv[2])
             E = (Gu @ (Pv - 1.0) + np.array([-F0, tp, tr])) / scale
+            if self.pivot_height:
+                E[1:] += self.shear.torques(full(Pv), self.spacing(att, added_height)) / scale[1:]
             return hf, ff, R, E
 
         hf, ff, R, E = state(P, q)
@@ -531,8 +588,7 @@ class StaticAirBearing:
             log.debug("static attitude (bordered) it %d: residual %.3e, Reynolds %.2e, h_tec %.4f nm",
                      it, res, rp, q[0] * 1e9)
             if res < tol and rp <= ptol:
-                p = np.full(self.grid.shape, p0)
-                p[1:-1, 1:-1] = P.reshape(self.grid.nx - 2, self.grid.ny - 2) * p0
+                p = full(P)
                 att = Attitude(*q)
                 sol = PressureSolution(att, p, self.spacing(att, added_height), NewtonInfo(it, rp, []), P, lu,
                                        None, hf)
@@ -548,9 +604,15 @@ class StaticAirBearing:
             u0 = lu.solve(-R)
             V = lu.solve(C)
             _, _, dtp, dtr = susp.torques(q[1], q[2])
-            S = np.diag([0.0, dtp, dtr]) / scale - G @ V
+            Gq, H = G, np.diag([0.0, dtp, dtr]) / scale
+            if self.pivot_height:  # the shear moment's exact derivatives keep the Newton quadratic
+                gP, gq = self._shear_gradients(full(P), self.spacing(Attitude(*q), added_height))
+                Gq, H = G.copy(), H.copy()
+                Gq[1:] += gP / scale[1:, None]
+                H[1:] += gq / scale[1:, None]
+            S = H - Gq @ V
             try:
-                dq = np.linalg.solve(S, -E - G @ u0)
+                dq = np.linalg.solve(S, -E - Gq @ u0)
             except np.linalg.LinAlgError as exc:
                 raise ConvergenceError("static attitude (bordered)", hist, "singular Schur complement") from exc
             dP = u0 - V @ dq

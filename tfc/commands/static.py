@@ -33,9 +33,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--slip-model", metavar="NAME", help="slip model (see `tfc list`)")
     p.add_argument("--face-model", choices=("series", "average"),
                    help="rail edges inside cells: sub-cell series/parallel faces (default) or one mean gap")
-    p.add_argument("--shear-moment", action="store_true",
-                   help="include the moment of the ABS shear about the pivot on the back face in the "
-                        "pitch/roll balance (as CML Air does)")
+    p.add_argument("--no-shear-moment", action="store_true",
+                   help="leave out the moment of the ABS shear about the pivot on the back face from the "
+                        "pitch/roll balance (included by default, as CML Air does)")
     p.add_argument("--no-vtu", action="store_true", help="skip abs.vtu")
     p.add_argument("--no-png", action="store_true", help="skip the PNG maps")
     p.add_argument("--roots", metavar="LO:HI:N",
@@ -95,8 +95,8 @@ def _problem(args: argparse.Namespace):
         changes["grid_kind"] = args.grid_kind
     if getattr(args, "face_model", None):
         changes["face_model"] = args.face_model
-    if getattr(args, "shear_moment", False):
-        changes["shear_moment"] = True
+    if getattr(args, "no_shear_moment", False):
+        changes["shear_moment"] = False
     pb = dataclasses.replace(pb, **changes)
     from ..resources import check_grid_memory
 

@@ -49,7 +49,7 @@ from .film_modes import FilmModalResult, film_modal_analysis
 from .interface import InterfaceForces, InterfaceModel, InterfaceSolver
 from .newmark import NewmarkIntegrator, NewmarkParameters, _StepFailed
 from .slider_eom import (SliderBody, SliderEOM, Suspension, generalized_from_abs_fields, modal_analysis,
-                         offtrack_downtrack)
+                         offtrack_downtrack, pivot_reaction)
 from .tracks import TrackProfile, track_height_on_grid
 from ..threads import blas_limited
 
@@ -283,6 +283,9 @@ class CoupledSlider:
         sol = self.ab.solve_pressure(att, self.protrusion, self.p_ref)
         b = self.body
         J = self.ab.attitude_sensitivity(sol, self._xp, self._yp, self.protrusion)
+        share = self._shear_share()
+        if share:
+            J = J + share * self.ab.shear_stiffness(sol)
         D = self.tr.squeeze_damping(sol.p, att, self._xp, self._yp, self.protrusion)
         self.J_ab = moments_to_mass_centre(J, self.ab.L, 0.5 * self.ab.W, self._xp, self._yp, b.x_g, b.y_g)
         self.D_ab = moments_to_mass_centre(D, self.ab.L, 0.5 * self.ab.W, self._xp, self._yp, b.x_g, b.y_g)
@@ -290,6 +293,16 @@ class CoupledSlider:
         self._ref_info = {"fh_transducer": float(self.grid.interpolate(
             self.ab.spacing(att, self.protrusion), *self.transducer)), "pitch": att.pitch, "roll": att.roll,
             "h_tec": att.h_tec}
+
+    def _shear_share(self) -> float:
+        """Fraction of the static shear moment about the pivot (lever z_l) that the linearized air
+        bearing carries: all of it in the 3-DOF model (ABS traction + pivot reaction), the ABS
+        part h_abs/z_l in the 6-DOF one (its pivot part acts through the in-plane springs); 0
+        without the shear moment."""
+        zl = float(getattr(self.ab, "pivot_height", 0.0))
+        if not (getattr(self.ab, "shear_moment", False) and zl > 0):
+            return 0.0
+        return 1.0 if self.ndof == 3 else self.body.h_abs / zl
 
     def linearized(self):
         """``(M, C, K)`` of small motions about the reference (air bearing + suspension; spec §9.3).
@@ -318,7 +331,17 @@ class CoupledSlider:
         T_q = np.zeros((3, nd))
         T_q[:, :3] = T
         G = np.zeros((nd, lin.P.size))
-        G[:3] = S @ self.ab.force_weights(self._xp, self._yp)
+        W = self.ab.force_weights(self._xp, self._yp)
+        share = self._shear_share()
+        if share:   # the shear's moment about the pivot: through the pressure and, directly, the attitude
+            gP, gq = self.ab._shear_gradients(self.p_ref, self.ab.spacing(att, self.protrusion))
+            W = W.copy()
+            W[1:] += share * gP
+            Jq = np.zeros((3, 3))
+            Jq[1:] = share * gq
+            K = K.copy()
+            K[:3, :3] -= moments_to_mass_centre(Jq, self.ab.L, 0.5 * self.ab.W, self._xp, self._yp, b.x_g, b.y_g)
+        G[:3] = S @ W
         res = film_modal_analysis(lin, M, K, C, T_q, G, **options)
         g, k = self.grid, res.eigenvalues.size
         full = np.zeros(g.shape + (k,), complex)              # the Dirichlet boundary is ambient
@@ -528,9 +551,14 @@ class CoupledSlider:
                                   f"contact solve failed: {getattr(exc, 'detail', exc)}")
             trac_n = trac_n + forces.normal_traction
             tx, ty = forces.tau_x, forces.tau_y
+        elif getattr(self.ab, "shear_moment", False):
+            # the air shear and its moment act as in the static balance (tfc.airbearing.shear.ShearMoment)
+            tx, ty = self.ab.shear.stresses(p, np.maximum(h_air, 1e-12))
         last_if[0] = forces
         self.timings["interface"] += time.perf_counter() - t2
         Q = generalized_from_abs_fields(self.grid, self.body, trac_n, tx, ty, ndof=self.ndof)
+        if self.ndof == 3 and tx is not None:   # x, y held at the pivot: the moment of its reaction
+            Q[1:3] += pivot_reaction(self.body, self.grid.integrate(tx), self.grid.integrate(ty))
         self._pending = {"state": state, "sol": sol, "p": p, "h": h, "forces": forces, "att": att, "added": added,
                          "air_force": float(np.sum((p - self.ab.cond.p0) * self.grid.cv_area))}
         return Q

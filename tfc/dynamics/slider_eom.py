@@ -271,6 +271,21 @@ def generalized_from_resultants(body: SliderBody, fz: float, m_pitch: float, m_r
     return Q[:ndof]
 
 
+def pivot_reaction(body: SliderBody, fx: float, fy: float) -> np.ndarray:
+    r"""(ΔQ_θ, ΔQ_φ) of the in-plane reaction at the pivot in the 3-DOF model.
+
+    The 3-DOF slider has x, y and yaw fixed: the flexure holds it at the load point on the upper
+    surface (:math:`\rho_z = -h_{top}`), where the reaction :math:`-(f_x, f_y)` balances the
+    in-plane ABS tractions :math:`(f_x, f_y)` (air shear, friction). Its generalized force
+    :math:`J(\rho_L)^T(-f_x, -f_y, 0)` adds :math:`-h_{top}f_x` to pitch and :math:`-h_{top}f_y` to
+    roll, so with the tractions' own :math:`-h_{abs}f` the moment about the pivot has the lever
+    :math:`h_{abs} + h_{top}` (the slider thickness), as in the static balance
+    (:class:`tfc.airbearing.shear.ShearMoment`). The 6-DOF model carries this through its
+    in-plane springs at the load point instead.
+    """
+    return np.array([-body.h_top * fx, -body.h_top * fy])
+
+
 def jacobian_about(J_ref, x_ref: float, y_ref: float, x_g: float, y_g: float) -> np.ndarray:
     """Transform a 3×3 air-bearing Jacobian :math:`\\partial(F, M_\\theta, M_\\varphi)/\\partial(h, \\theta, \\varphi)`
     taken about a reference point (x_ref, y_ref) — spacing and moments there — to the mass centre.
