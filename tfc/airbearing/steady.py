@@ -19,9 +19,9 @@ from ..geometry.grid import ABSGrid
 from ..progress import VERBOSE, progress
 from .conditions import Attitude, OperatingConditions, SuspensionLoad
 from .flow_factors import FlowFactor, get_slip_model
-from .shear import ShearMoment
 from .reynolds import (CrashWatch, FluxNetwork, NewtonInfo, check_spacing, face_fluxes, factorize, newton_pressure,
                        series_face_fluxes)
+from .shear import ShearMoment
 from ..threads import blas_limited
 
 log = logging.getLogger(__name__)
