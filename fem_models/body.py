@@ -241,6 +241,15 @@ PARAMETERS: dict[str, tuple[str | None, Any, str]] = {
     "mesh_resolution": (None, 1.0, "global refinement factor (sizes divided by it)"),
     "mesh_max_aspect": (None, 1000.0, "element aspect-ratio limit (error beyond)"),
     "detailed": (None, False, "detailed transducer (shields, pole, coil, insulation) instead of the effective block"),
+    "metal_structures": (None, False, "explicit metal structures in the effective block: a NiFe reader shield on "
+                         "the leading and a NiFe write/return pole on the trailing side of the transducer, a Cu "
+                         "coil behind the block between them"),
+    "shield_thickness": ("um", 1.5, "NiFe reader shield along x (metal_structures)"),
+    "pole_thickness": ("um", 1.5, "NiFe write/return pole along x (metal_structures)"),
+    "pole_gap": ("um", 3.0, "reader-writer gap between shield and pole along x, centred on the transducer "
+                 "(metal_structures)"),
+    "coil_height": ("um", 3.0, "Cu coil extent along z behind the block, over the gap and the block width "
+                    "(metal_structures)"),
     "materials": (None, None, "per-material property overrides, e.g. {alumina_film = {conductivity_W_mK = 1.5}}"),
     "region_materials": (None, None, "region -> material name overrides, e.g. {writer = 'nife'}"),
 }
@@ -367,6 +376,22 @@ def body_for_slider(length: float, width: float, thickness: float,
         problems.append(Problem("body.overrides.heater_width", "heater leaves the body in y", (yh0, yh1)))
     if wh >= T or hrec + hh >= T:
         problems.append(Problem("body.overrides", "writer/heater taller than the body", (wh, hrec + hh)))
+    metal = bool(g("metal_structures")) and not bool(g("detailed"))
+    if metal:
+        ts, tp, gap, ch = g("shield_thickness"), g("pole_thickness"), g("pole_gap"), g("coil_height")
+        for k, v in (("shield_thickness", ts), ("pole_thickness", tp), ("pole_gap", gap), ("coil_height", ch)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                problems.append(Problem(f"body.overrides.{k}", "must be positive", v))
+        # shield and pole sit symmetrically about the transducer, inside the block
+        xs0, xp1 = xt - 0.5 * gap - ts, xt + 0.5 * gap + tp
+        if not problems and (xs0 < xw0 - 1e-12 or xp1 > xw1 + 1e-12):
+            problems.append(Problem("body.overrides.shield_thickness", "shield, gap and pole "
+                                    f"({xs0 * 1e6:.2f}–{xp1 * 1e6:.2f} µm) must lie inside the writer block "
+                                    f"({xw0 * 1e6:.2f}–{xw1 * 1e6:.2f} µm): reduce shield_thickness_um, "
+                                    "pole_gap_um or pole_thickness_um, or lengthen the block", ts))
+        if not problems and wh + ch >= T:
+            problems.append(Problem("body.overrides.coil_height", "the coil behind the writer block leaves "
+                                    "the body", wh + ch))
     if problems:
         raise ConfigError(problems)
 
@@ -380,6 +405,8 @@ def body_for_slider(length: float, width: float, thickness: float,
         regions += _detailed_transducer(xw0, xw1, yw0, yw1, wh, h_wr)
     else:
         regions.append(Box("writer", "rw_effective", (xw0, yw0, 0.0), (xw1, yw1, wh), size=h_wr))
+        if metal:
+            regions += _metal_structures(xs0, xp1, yw0, yw1, wh, ts, tp, ch, h_wr)
     regions.append(Box("heater", "heater", (xh0, yh0, hrec), (xh1, yh1, hrec + hh), size=h_heat))
     rm = o.get("region_materials") or {}
     if rm:
@@ -401,6 +428,29 @@ def body_for_slider(length: float, width: float, thickness: float,
                      heater="heater", transducer=(xt, yt), materials=mat_lib,
                      h_back=float(g("h_back")), h_sides=float(g("h_sides")), mesh=mesh,
                      parameters=params)
+
+
+def _metal_structures(x0: float, x1: float, y0: float, y1: float, height: float, shield: float,
+                      pole: float, coil: float, size: float) -> list[Box]:
+    """The metal structures of the effective bodies (``metal_structures = true``, docs/fem.md).
+
+    Along x from ``x0`` to ``x1`` (leading → trailing, centred on the transducer, inside the
+    writer block ``[y0, y1] × [0, height]``): a NiFe ``shield`` (the reader's shields, ``shield``
+    thick), the reader–writer gap, which keeps the block's effective properties (reader, gap
+    layers, insulation, the heater), and a NiFe ``pole`` (write pole with its return pole /
+    trailing shield, ``pole`` thick), both from the ABS to the block height and over its width.
+    Behind the block (``height ≤ z ≤ height + coil``), over the gap and the block width, the Cu
+    ``coil`` layer. These carry the thermal pole-tip protrusion: NiFe's 12e-6/K and Cu's 17e-6/K
+    against 6.5e-6/K for the alumina film. Thicknesses are a RECON from published
+    perpendicular-head cross sections (shields and poles 1–2 µm, coil turns a few µm; spec
+    Appendix B item 9); materials and sizes are overrides.
+    """
+    xs, xp = x0 + shield, x1 - pole
+    return [
+        Box("shield", "nife", (x0, y0, 0.0), (xs, y1, height), size=size),
+        Box("pole", "nife", (xp, y0, 0.0), (x1, y1, height), size=size),
+        Box("coil", "copper", (xs, y0, height), (xp, y1, height + coil)),
+    ]
 
 
 def _detailed_transducer(x0: float, x1: float, y0: float, y1: float, height: float,
@@ -458,13 +508,18 @@ def _builtin(name: str, L: float, W: float, T: float, defaults: Mapping[str, Any
 #: Transducer-stack layout shared by the re-laid built-in bodies (docs/fem.md, "Built-in bodies"):
 #: a 6 µm long effective reader/writer/shield stack centred on the transducer and the heater film
 #: inside it, at the transducer, 6 µm behind the ABS, so that the protrusion dome peaks at the
-#: transducer; the film stack is the same technology on femto and pico sliders.
-_ON_DOME = {"writer_length_um": 6.0, "heater_x_offset_um": 0.0, "heater_recess_um": 6.0}
+#: transducer; the stack carries its metal structures for the thermal pole-tip protrusion (NiFe
+#: shield and pole, 1.5 µm each, either side of a 3 µm gap at the transducer: the 6 µm stack's
+#: faces; a 3 µm Cu coil layer behind it); the film stack is the same technology on femto and
+#: pico sliders.
+_ON_DOME = {"writer_length_um": 6.0, "heater_x_offset_um": 0.0, "heater_recess_um": 6.0,
+            "metal_structures": True}
 
 BODY_MODELS.add("femto-tfc", _builtin("femto-tfc", 0.85e-3, 0.70e-3, 0.23e-3, dict(_ON_DOME)),
                 summary="femto slider 0.85x0.70x0.23 mm, AlTiC + 35 µm alumina overcoat, 6 µm effective "
-                        "reader/writer block, 0.1x22x4.5 µm heater inside it at the transducer, 6 µm "
-                        "behind the ABS (dome on the transducer)",
+                        "reader/writer block with NiFe shield and pole at its faces and a Cu coil behind "
+                        "it, 0.1x22x4.5 µm heater inside it at the transducer, 6 µm behind the ABS (dome "
+                        "on the transducer)",
                 citation="spec §13 (CML TFC workflow materials and heater sample); docs/fem.md")
 BODY_MODELS.add("pico-tfc", _builtin("pico-tfc", 1.25e-3, 1.00e-3, 0.30e-3,
                                      {**_ON_DOME, "overcoat_thickness_um": 45.0, "writer_width_um": 60.0,
@@ -518,7 +573,7 @@ def _calibrated(name: str, L: float, W: float, T: float) -> Callable[..., BodyMo
 
 BODY_MODELS.add("femto-cml", _calibrated("femto-cml", 0.8435e-3, 0.70e-3, 0.23e-3),
                 summary="CML flying-td femto slider (0.8435x0.70x0.23 mm): AlTiC, alumina overcoat, "
-                        "effective writer block and heater fitted to the public ANSYS protrusion at "
+                        "effective writer block (NiFe shield and pole, Cu coil) and heater fitted to the public ANSYS protrusion at "
                         "70 mW (tfc/builtin/bodies/femto-cml.toml); the body of CML-imported cases",
                 citation="issue 12 calibration (benchmarks/fit_body.py), spec §13 materials")
 

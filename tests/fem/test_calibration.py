@@ -178,11 +178,13 @@ def _cli_case(tmp_path, recess_um=None):
     make, _, _ = case_body_factory(case)
     body = SliderBody(make({"heater_recess_um": recess_um} if recess_um else {}), window=WINDOW, cache=False,
                       **body_options(case))
-    sol = body.solve(0.04, AbsLoad(htc=1e5))
+    # 30 mW: the coupled verification's first step from the unheated flight must not touch down
+    # (the built-in femto body with its metal structures protrudes ~0.36 nm/mW in flight at 20 mW)
+    sol = body.solve(0.03, AbsLoad(htc=1e5))
     g = ABSGrid(np.linspace(WINDOW[0] * L, WINDOW[1] * L, 31), np.linspace(WINDOW[2] * W, WINDOW[3] * W, 31))
     p = body.protrusion_on(g, sol).relative
     np.savez(tmp_path / "target.npz", x_mm=g.x * 1e3, y_mm=g.y * 1e3, protrusion_nm=p * 1e9,
-             power_mW=np.float64(40.0))
+             power_mW=np.float64(30.0))
     wf = tmp_path / "fit.toml"
     wf.write_text('workflow = "fit-body"\ncase = "builtin:femto-tfc"\n[overrides]\n'
                   '"body.overrides" = {mesh_resolution = 0.25, heater_thickness_um = 1.0, mesh_max_aspect = 5000}\n'

@@ -17,7 +17,7 @@ def test_mesh_names_regions_and_cache(tmp_path):
     body = coarse_body()
     bm = build_mesh(body, cache=True, cache_dir=tmp_path)
     m = bm.mesh
-    assert set(m.subdomains) == {"substrate", "overcoat", "writer", "heater"}
+    assert set(m.subdomains) == {"substrate", "overcoat", "writer", "shield", "pole", "coil", "heater"}
     assert {"abs", "back", "leading", "trailing", "inner", "outer", "sides"} <= set(m.boundaries)
     # every box face is a node plane and each region is represented exactly
     for r in body.regions[1:]:

@@ -14,7 +14,7 @@ from tfc.geometry.grid import ABSGrid
 from fem_test_helpers import box_mesh, coarse_body, graded, orders, scalar_errors
 
 T25 = 298.15
-HOMOGENEOUS = {"overcoat": "altic", "writer": "altic", "heater": "altic"}
+HOMOGENEOUS = {r: "altic" for r in ("overcoat", "writer", "shield", "pole", "coil", "heater")}
 
 
 @pytest.fixture(scope="module")

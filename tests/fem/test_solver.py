@@ -138,7 +138,8 @@ def test_free_body_constraint_invariance():
 def test_uniform_expansion_through_api():
     """Heater off, no ABS cooling, ambient 40 K above T_ref, homogeneous free body:
     u = αΔT (x − x_c) exactly (x_c the centroid, from the rigid-motion projection)."""
-    body = coarse_body(region_materials={"overcoat": "altic", "writer": "altic", "heater": "altic"})
+    body = coarse_body(region_materials={r: "altic" for r in ("overcoat", "writer", "shield", "pole", "coil",
+                                                                 "heater")})
     sb = SliderBody(body, constraint="free", ambient_temperature=T25 + 40.0, cache=False, tol=1e-12)
     sol = sb.solve(0.0, AbsLoad(htc=1e4))
     p = sb.bm.mesh.p

@@ -58,7 +58,7 @@ def test_homogeneous_back_roller_body_has_no_ambient_expansion_part(tmp_path, ca
     """One material, back-roller supports: the ambient change is a stress-free uniform
     expansion (tests/fem/test_heater.py), so the air bearing sees no change from it."""
     extra = ('[overrides]\n"coupling.constraint" = "back-roller"\n'
-             '"body.overrides.region_materials" = {overcoat = "altic", writer = "altic", heater = "altic"}\n')
+             '"body.overrides.region_materials" = {overcoat = "altic", writer = "altic", shield = "altic", pole = "altic", coil = "altic", heater = "altic"}\n')
     wf = write_wf(tmp_path, [60.0], [0.0], extra)
     out = run_json(capsys, "ambient-sweep", str(wf), "--out", str(tmp_path), "--json", *COARSE,
                    "--set", "case.outputs.png=false", "--set", "case.outputs.vtu=false")

@@ -39,6 +39,7 @@ from matplotlib.figure import Figure
 
 from ..config.loader import validate_table
 from ..config.schema import Field as F, Section
+from ..coupling.continuation import PowerPath
 from ..coupling.loop import CoupledTFC, TFCPoint, slider_body
 from ..errors import ConvergenceError, CrashError
 from ..progress import progress
@@ -140,11 +141,13 @@ def run_ambient_sweep_workflow(doc: dict, *, base_dir: Path = Path("."), out_roo
                     continue
                 with rec.stage("setup"):
                     model = CoupledTFC(case, body=body0.with_temperatures(T, reference_temperature=t_ref))
-                warm = None
+                # by power continuation: a heater power whose protrusion exceeds the unheated
+                # clearance does not converge in one step from the heater-off flight
+                path = PowerPath(model)
                 for P in powers:
                     try:
                         with rec.stage("solve"):
-                            warm = points[("C", T, P)] = model.equilibrium(P, warm)
+                            warm = points[("C", T, P)] = path.solve(P)
                         bar.step(f"{T - ZERO_C:g} C, {P * 1e3:g} mW: FH {warm.transducer_fh * 1e9:.3f} nm")
                     except (ConvergenceError, CrashError) as exc:
                         log.error("%g C, %g mW: %s", T - ZERO_C, P * 1e3, exc)
