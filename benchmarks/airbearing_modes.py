@@ -22,7 +22,8 @@ import time
 
 
 def main(argv=None) -> int:
-    from tfc.airbearing.setup import make_grid, static_problem_from_case
+    from tfc.airbearing.setup import make_grid
+    from tfc.assembly import static_problem
     from tfc.airbearing.steady import StaticAirBearing
     from tfc.config import load_case
     from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
@@ -34,7 +35,7 @@ def main(argv=None) -> int:
     ap.add_argument("--dense-limit", type=int, default=1000)
     a = ap.parse_args(argv)
     case = load_case(a.case)
-    pb = static_problem_from_case(case)
+    pb = static_problem(case)
     t51 = Suspension.table_5_1()
     susp = dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z, k_pitch=t51.k_pitch,
                               c_pitch=t51.c_pitch, k_roll=t51.k_roll, c_roll=t51.c_roll)

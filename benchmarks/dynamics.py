@@ -26,7 +26,8 @@ import numpy as np
 
 def build(n: int, target_gap: float):
     from tfc.airbearing.conditions import Attitude
-    from tfc.airbearing.setup import make_grid, static_problem_from_case
+    from tfc.airbearing.setup import make_grid
+    from tfc.assembly import static_problem
     from tfc.airbearing.steady import StaticAirBearing
     from tfc.config import load_case
     from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
@@ -35,7 +36,7 @@ def build(n: int, target_gap: float):
     from tfc.dynamics.tracks import synthetic_track
 
     case = load_case("builtin:femto-mtp")
-    pb = static_problem_from_case(case)
+    pb = static_problem(case)
     grid = make_grid(pb.slider, n, n, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial)

@@ -28,7 +28,8 @@ REF = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "cml
 
 
 def main(argv=None) -> int:
-    from tfc.airbearing.setup import solve_static, static_problem_from_cml
+    from tfc.airbearing.setup import solve_static
+    from tfc.assembly import cml_static_problem
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--grids", default="129,193,257,385")
@@ -48,7 +49,7 @@ def main(argv=None) -> int:
     if not (ref / "rail.dat").exists():
         print(json.dumps({"skipped": f"{ref} not found"}))
         return 0
-    base = static_problem_from_cml(ref / "rail.dat", ref / "run.dat")
+    base = cml_static_problem(ref / "rail.dat", ref / "run.dat")
     if a.slip_model:
         base = dataclasses.replace(base, slip_model=a.slip_model)
     if a.face_model:

@@ -27,13 +27,13 @@ def main() -> None:
     a = ap.parse_args()
 
     from tfc.config import load_case
-    from tfc.coupling.loop import CoupledTFC
+    from tfc.assembly import coupled_loop
     from tfc.errors import CrashError
 
     case = load_case(a.case, {"solver.grid_nx": a.grid, "solver.grid_ny": a.grid,
                               "body.overrides": {"mesh_resolution": a.mesh_resolution}})
     t0 = time.perf_counter()
-    model = CoupledTFC(case)
+    model = coupled_loop(case)
     setup = time.perf_counter() - t0
     tags = {"grid": model.grid.describe(), "fe_dofs": model.body.dofs, "case": a.case}
     emit("setup_wall", round(setup, 3), "s", **tags)

@@ -498,7 +498,7 @@ CALIBRATED_BODIES_DIR = Path(__file__).resolve().parents[1] / "tfc" / "builtin" 
 
 def calibrated_body_data(name: str) -> dict[str, Any]:
     """The committed calibration file of a calibrated body preset (``[body]`` and ``[fit]``)."""
-    from tfc.config.toml import read_toml
+    from tfc.toml_io import read_toml
 
     return read_toml(CALIBRATED_BODIES_DIR / f"{name}.toml")
 

@@ -154,7 +154,7 @@ def read_target(path: str | Path) -> ProtrusionTarget:
         except (OSError, ValueError) as exc:
             raise InputFileError(path, None, f"not a readable NPZ file ({exc})") from None
     elif suf == ".csv":
-        from tfc.io.tensor_csv import read_tensor_csv
+        from tfc.tensor_csv import read_tensor_csv
 
         x, y, f, names = read_tensor_csv(path, (), ("protrusion_nm", "relative_protrusion_nm"))
         col = "protrusion_nm" if "protrusion_nm" in names else "relative_protrusion_nm"

@@ -155,8 +155,9 @@ def test_cml_flyingtd_coarse():
         pytest.skip("flying-td reference absent")
     import dataclasses
 
-    from tfc.airbearing.setup import solve_static, static_problem_from_cml
-    pb = dataclasses.replace(static_problem_from_cml(ref / "Rail.dat", ref / "Run.dat"), nx=49, ny=49,
+    from tfc.airbearing.setup import solve_static
+    from tfc.assembly import cml_static_problem
+    pb = dataclasses.replace(cml_static_problem(ref / "Rail.dat", ref / "Run.dat"), nx=49, ny=49,
                              grid_kind="graded")
     _, r = solve_static(pb)
     assert r.history[-1]["residual"] < 1e-5 and 2e-9 < r.fh < 30e-9
@@ -168,7 +169,8 @@ def test_cml_femto_grid_convergence_193_257():
     ref = cml_femto_or_skip()
     import dataclasses
 
-    from tfc.airbearing.setup import solve_static, static_problem_from_cml
-    base = dataclasses.replace(static_problem_from_cml(ref / "rail.dat", ref / "run.dat"), grid_kind="graded")
+    from tfc.airbearing.setup import solve_static
+    from tfc.assembly import cml_static_problem
+    base = dataclasses.replace(cml_static_problem(ref / "rail.dat", ref / "run.dat"), grid_kind="graded")
     fh = [solve_static(dataclasses.replace(base, nx=n, ny=n))[1].fh for n in (193, 257)]
     assert abs(fh[1] - fh[0]) / fh[1] < 0.01

@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from tfc.airbearing.conditions import Attitude
-from tfc.airbearing.setup import solve_static, static_problem_from_case, static_problem_from_cml, cml_case
+from tfc.airbearing.setup import solve_static
+from tfc.assembly import cml_case, cml_static_problem, static_problem
 from tfc.config import load_case
 from tfc.errors import CrashError
 
@@ -19,7 +20,7 @@ REF = Path(__file__).resolve().parents[3] / "shared" / "reference" / "cml-femto-
 def _problem(initial_fh_nm):
     case = load_case("builtin:femto-tfc", {"solver.grid_nx": 25, "solver.grid_ny": 25, "solver.grid": "graded",
                                            "solver.initial_fh_nm": initial_fh_nm})
-    return static_problem_from_case(case)
+    return static_problem(case)
 
 
 def test_a_crashing_start_is_retried_and_finds_the_same_equilibrium(caplog):
@@ -45,7 +46,7 @@ def test_cml_crown_25_nm_from_hm_5_nm_flies(tmp_path):
     assert "1.5000E-008      5.0000E-009" in text
     rail.write_text(text.replace("1.5000E-008      5.0000E-009", "2.5000E-008      5.0000E-009"))
     case = cml_case(rail, REF / "run.dat")
-    pb = dataclasses.replace(static_problem_from_cml(rail, REF / "run.dat", case), nx=33, ny=33, grid_kind="graded")
+    pb = dataclasses.replace(cml_static_problem(rail, REF / "run.dat", case), nx=33, ny=33, grid_kind="graded")
     assert pb.initial.h_tec == pytest.approx(5e-9)
     _, res = solve_static(pb)
     assert 5e-9 < res.fh < 15e-9 and res.min_spacing > 0

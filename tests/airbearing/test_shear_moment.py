@@ -4,7 +4,8 @@ import dataclasses
 
 import pytest
 
-from tfc.airbearing.setup import solve_static, static_problem_from_case
+from tfc.airbearing.setup import solve_static
+from tfc.assembly import static_problem
 from tfc.config import load_case
 
 
@@ -12,7 +13,7 @@ def _problem(**changes):
     case = load_case("builtin:femto-tfc", overrides={"solver.grid_nx": 33, "solver.grid_ny": 33,
                                                      "suspension.pitch_torque_uNm": 0.3,
                                                      "suspension.offset_x_mm": 0.02})
-    return dataclasses.replace(static_problem_from_case(case), **changes)
+    return dataclasses.replace(static_problem(case), **changes)
 
 
 def test_balance_includes_shear_moment_about_pivot():

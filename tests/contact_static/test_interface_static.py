@@ -10,7 +10,8 @@ import pytest
 from tfc.airbearing import Attitude, StaticAirBearing
 from tfc.airbearing.interface_static import (ContactAwareAirBearing, ContactStaticResult, ScalarProblem,
                                              contact_force_threshold, contact_onset, continuation, stability)
-from tfc.airbearing.setup import make_grid, static_problem_from_case
+from tfc.airbearing.setup import make_grid
+from tfc.assembly import static_problem
 from tfc.config import load_case
 from tfc.contact.interface import InterfaceParameters
 from tfc.errors import CrashError
@@ -26,7 +27,7 @@ KE_CASE = {"interface.contact_model": "ke", "interface.adhesion_model": "ke-idmt
 @pytest.fixture(scope="module")
 def femto():
     case = load_case("builtin:femto-tfc", KE_CASE)
-    pb = static_problem_from_case(case)
+    pb = static_problem(case)
     grid = make_grid(pb.slider, N, N, "graded")
     return case, pb, grid
 
@@ -255,7 +256,7 @@ def test_rpm_continuation_and_spacing_scan_case3():
 
     case = load_case("builtin:femto-tfc", KE_CASE)
     iface = {**KE, "preset": "dissertation-case-3"}
-    out = continuation_in_rpm(case, [2900.0, 2650.0], interface=iface, nx=N, ny=N,
+    out = continuation_in_rpm(static_problem(case), [2900.0, 2650.0], interface=iface, nx=N, ny=N,
                               start_rpm=3000.0, arclength="always", ds=0.5, ds_max=2.0)
     assert len(out.roots_by_rpm[2900.0]) == 1 and out.stability[2900.0] == [True]
     assert not contact_onset(out.roots_by_rpm[2900.0][0].result)
@@ -266,7 +267,7 @@ def test_rpm_continuation_and_spacing_scan_case3():
     flying = [r for r in roots if not contact_onset(r)]
     assert len(flying) == 1 and flying[0].stable
     # continuation in spacing over the flying range: the flying root and the unstable root below it
-    pb = static_problem_from_case(case)
+    pb = static_problem(case)
     ab = ContactAwareAirBearing(pb.slider, make_grid(pb.slider, N, N, "graded"), _cond(pb, 2650.0),
                                 pb.slip_model, interface=InterfaceParameters.from_dict(iface))
     scan = equilibria_in_spacing(ab, pb.suspension, np.linspace(3.0e-9, 8.0e-9, 21),

@@ -4,7 +4,7 @@ import pytest
 
 from tfc.config import load_case
 from tfc.config.loader import validate_table
-from tfc.coupling.loop import CoupledTFC
+from tfc.assembly import coupled_loop
 from tfc.workflows.touchdown import PROTOCOL, run_touchdown
 
 COARSE = {"solver.grid_nx": 49, "solver.grid_ny": 49, "body.overrides": {"mesh_resolution": 0.4}}
@@ -12,7 +12,7 @@ COARSE = {"solver.grid_nx": 49, "solver.grid_ny": 49, "body.overrides": {"mesh_r
 
 @pytest.fixture(scope="module")
 def model():
-    return CoupledTFC(load_case("builtin:femto-tfc", COARSE))
+    return coupled_loop(load_case("builtin:femto-tfc", COARSE))
 
 
 def test_zero_power_reproduces_the_static_solution_exactly(model):
@@ -71,7 +71,7 @@ def test_touchdown_search_lands_on_the_threshold(model):
 
 def test_contact_onset_comes_before_the_mean_planes_touch(model):
     case = load_case("builtin:femto-tfc", {**COARSE, "interface.contact_model": "gw"})
-    onset_model = CoupledTFC(case, body=model.body)
+    onset_model = coupled_loop(case, body=model.body)
     assert onset_model.contact_aware
     _, proto = validate_table(PROTOCOL, {"powers_mW": [0.0, 30.0, 60.0], "tolerance_mW": 0.5,
                                          "criterion": "contact-onset"})
@@ -94,7 +94,7 @@ def test_quick_start_settings_converge_in_six_iterations(slider):
     from tfc.workflows import load_workflow
 
     doc, _ = load_workflow(Path(__file__).resolve().parents[2] / "workflows" / "touchdown_femto.toml")
-    m = CoupledTFC(load_case(f"builtin:{slider}", doc["overrides"]))
+    m = coupled_loop(load_case(f"builtin:{slider}", doc["overrides"]))
     pt = m.equilibrium(0.02)
     assert pt.iterations <= 6
     assert max(pt.heat_balance_errors) < 5e-3

@@ -13,7 +13,7 @@ import pytest
 
 from tfc.config import load_case
 from tfc.config.loader import validate_table
-from tfc.coupling.loop import CoupledTFC
+from tfc.assembly import coupled_loop
 from tfc.workflows.touchdown import PROTOCOL, min_spacing_location, run_touchdown
 
 #: (built-in case, body model, air-bearing grid): the detailed body runs on the femto-tfc case; the
@@ -42,7 +42,7 @@ def dome_peak(pt, case, half_window=40e-6):
 def test_transducer_is_the_close_point_near_touchdown(case_name, body_name, n):
     case = load_case(f"builtin:{case_name}", {"solver.grid_nx": n, "solver.grid_ny": n, "body.model": body_name,
                                               "body.overrides": {"mesh_resolution": 0.5}})
-    model = CoupledTFC(case)
+    model = coupled_loop(case)
     _, proto = validate_table(PROTOCOL, {"powers_mW": [0.0, 60.0, 120.0, 180.0, 240.0],
                                          "tolerance_mW": 4.0})
     out = run_touchdown(case, proto, model)

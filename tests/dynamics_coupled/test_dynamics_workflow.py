@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from tfc import assembly
 from tfc.commands import dynamics as cmd
 from tfc.dynamics.run_config import parse_dynamics_table
 from tfc.errors import ConfigError
@@ -84,7 +85,7 @@ def test_protrusion_from_npz(tmp_path):
         from tfc.workflows import load_workflow
 
         doc, base = load_workflow(wf)
-        _, setup, slider, res, extras = cmd.build_run(doc, base)
+        _, setup, slider, res, extras = assembly.dynamics_run(doc, base)
         docs[tag] = slider._ref_info["fh_transducer"]
     assert docs["npz"] < docs["none"] - 0.3e-9
 
@@ -107,13 +108,13 @@ def test_malformed_protrusion_npz_is_an_input_file_error(tmp_path):
 
     np.savez(tmp_path / "bad.npz", grid_x_m=np.linspace(0, 1e-3, 5), protrusion_m=np.zeros((5, 4)))
     with pytest.raises(InputFileError, match="missing arrays"):
-        cmd.load_protrusion_npz(tmp_path / "bad.npz", ABSGrid.uniform(1e-3, 1e-3, 9, 9))
+        assembly.load_protrusion_npz(tmp_path / "bad.npz", ABSGrid.uniform(1e-3, 1e-3, 9, 9))
 
 
 def test_interface_from_the_case_acts_on_static_reference_and_dynamics(tmp_path):
     """``[dynamics.interface] source = "case"``: the case's [interface] in both (tiny grid, no power)."""
     from tfc.airbearing.interface_static import ContactAwareAirBearing
-    from tfc.commands.dynamics import build_run
+    from tfc.assembly import dynamics_run as build_run
 
     doc = {"workflow": "dynamics", "case": "builtin:femto-tfc",
            "overrides": {"interface.preset": "dissertation-case-3", "interface.contact_model": "gw",
@@ -142,7 +143,7 @@ def test_thermal_protrusion_example_touches(tmp_path):
     spacing below the glide height)."""
     from pathlib import Path
 
-    from tfc.commands.dynamics import run_dynamics_workflow
+    from tfc.workflows.dynamics import run_dynamics_workflow
     from tfc.workflows import load_workflow
 
     doc, base = load_workflow(Path(__file__).resolve().parents[2] / "workflows"

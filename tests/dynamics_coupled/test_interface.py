@@ -10,7 +10,8 @@ import pytest
 
 from tfc.adhesion.intermolecular import IntermolecularAdhesion
 from tfc.airbearing.conditions import Attitude, OperatingConditions
-from tfc.airbearing.setup import make_grid, static_problem_from_case
+from tfc.airbearing.setup import make_grid
+from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.contact.asperity import asperity_pressure
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
@@ -70,7 +71,7 @@ def test_coupled_run_into_partial_contact_balances_forces(mtp_case):
     """Started with a 0.5 nm overlap below its flying attitude with a frozen protrusion, the
     slider is in contact (elastic + asperity contact, adhesion, friction, shear), bounces off and
     settles; at rest the air, contact and adhesion forces balance the preload."""
-    pb = static_problem_from_case(mtp_case)
+    pb = static_problem(mtp_case)
     grid = make_grid(pb.slider, 25, 25, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial)

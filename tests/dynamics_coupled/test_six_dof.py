@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 
-from tfc.airbearing.setup import make_grid, static_problem_from_case
+from tfc.airbearing.setup import make_grid
+from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.interface import InterfaceModel, TABLE_2_1_MATERIALS
@@ -15,7 +16,7 @@ from tfc.dynamics.slider_eom import SliderBody, offtrack_downtrack
 
 
 def test_in_plane_static_deflection_by_air_shear(mtp_case):
-    pb = static_problem_from_case(mtp_case)
+    pb = static_problem(mtp_case)
     grid = make_grid(pb.slider, 21, 21, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial)

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from tfc.airbearing.conditions import Attitude, OperatingConditions
-from tfc.airbearing.setup import make_grid, static_problem_from_case
+from tfc.airbearing.setup import make_grid
+from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.airbearing.transient import TransientAirBearing
 from tfc.geometry.grid import ABSGrid
@@ -25,7 +26,7 @@ def _rect_poisson_integral(a: float, b: float, terms: int = 401) -> float:
 
 
 def test_transient_converges_to_static_pressure(mtp_case):
-    pb = static_problem_from_case(mtp_case)
+    pb = static_problem(mtp_case)
     grid = make_grid(pb.slider, 33, 33, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial)
@@ -113,7 +114,7 @@ def test_observed_order_in_time_compressible_sliding_squeeze(scheme, expected):
 def test_squeeze_damping_matches_slow_forced_oscillation(mtp_case):
     """The linearized damping equals the out-of-phase force of the full transient solver under a
     slow prescribed oscillation of each attitude coordinate (first order in the frequency)."""
-    pb = static_problem_from_case(mtp_case)
+    pb = static_problem(mtp_case)
     grid = make_grid(pb.slider, 21, 21, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial)

@@ -193,7 +193,7 @@ def _cli_case(tmp_path, recess_um=None):
 
 def test_cli_fit_body_writes_a_ready_case_table(tmp_path, capsys):
     from tfc.cli import main
-    from tfc.config.toml import read_toml
+    from tfc.toml_io import read_toml
 
     wf = _cli_case(tmp_path, recess_um=4.5)
     assert main(["fit-body", str(wf), "--free", "heater_recess_um=1:8:3", "--out", str(tmp_path / "runs"),

@@ -86,7 +86,7 @@ def test_thermal_command_end_to_end(tmp_path, capsys):
 
 
 def test_thermal_command_htc_file(tmp_path, capsys):
-    thermal = pytest.importorskip("tfc.commands.thermal")
+    thermal = pytest.importorskip("tfc.workflows.thermal")
     g = ABSGrid.uniform(0.85e-3, 0.70e-3, 21, 17)
     np.savez(tmp_path / "h.npz", x_m=g.x, y_m=g.y, htc_W_m2K=np.full(g.shape, 1e5))
     grid, h, st, q = thermal.read_htc_file(tmp_path / "h.npz", 0.85e-3, 0.70e-3)

@@ -3,8 +3,8 @@ import json
 
 import pytest
 
-from tfc.airbearing.conditions import OperatingConditions
-from tfc.airbearing.setup import static_problem_from_case
+
+from tfc.assembly import operating_conditions, static_problem
 from tfc.cli import main
 from tfc.config import load_case
 from tfc.config.loader import validate_case
@@ -12,7 +12,7 @@ from tfc.errors import ConfigError
 
 
 def _used(case):
-    c = OperatingConditions.from_case(case)
+    c = operating_conditions(case)
     return c.p0, c.mean_free_path * 1e9, c.viscosity
 
 
@@ -36,7 +36,7 @@ def _shown(case):
 def test_what_is_shown_is_what_the_solver_uses(overrides):
     case = load_case("builtin:femto-tfc", overrides)
     assert _shown(case) == pytest.approx(_used(case), rel=1e-14)
-    pb = static_problem_from_case(case)
+    pb = static_problem(case)
     assert (pb.conditions.p0, pb.conditions.mean_free_path * 1e9) == pytest.approx(_shown(case)[:2], rel=1e-14)
     origin = case.resolved()["derived"]["air"]["origin"]
     assert set(origin) >= {"p0_Pa", "mean_free_path_nm", "viscosity_Pa_s", "conductivity_W_mK"}

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from tfc.airbearing.flow_factors import SLIP_MODELS
-from tfc.airbearing.setup import GRID_KINDS, solve_static, static_problem_from_case
+from tfc.airbearing.setup import GRID_KINDS, solve_static
+from tfc.assembly import static_problem
 from tfc.airbearing.steady import FACE_MODELS
 from tfc.cli import build_parser, main
 from tfc.config import load_case
@@ -111,15 +112,15 @@ def test_static_balance_with_every_contact_and_adhesion_model(contact, adhesion)
     except ConfigError as e:  # a combination the interface rejects must say why, by field
         assert any(p.path.startswith("interface") for p in e.problems), e
         return
-    _, res = solve_static(static_problem_from_case(case))
+    _, res = solve_static(static_problem(case))
     assert np.isfinite(res.fh) and res.fh > 0
 
 
 def _flying_state():
     case = load_case("builtin:femto-tfc", {"solver.grid_nx": 25, "solver.grid_ny": 25})
-    _, res = solve_static(static_problem_from_case(case))
+    _, res = solve_static(static_problem(case))
     X, Y = res.grid.mesh()
-    U = static_problem_from_case(case).conditions.velocity(X, Y, case.slider.length, case.slider.width)
+    U = static_problem(case).conditions.velocity(X, Y, case.slider.length, case.slider.width)
     return case, res, U
 
 

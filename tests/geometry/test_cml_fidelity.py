@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from tfc.air import isa_pressure
-from tfc.airbearing.conditions import OperatingConditions
-from tfc.airbearing.setup import cml_case, solve_static, static_problem_from_cml
+
+from tfc.airbearing.setup import solve_static
+from tfc.assembly import cml_case, cml_static_problem, operating_conditions
 from tfc.geometry.cml import cml_to_case_dict, read_run_dat
 
 REF = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference"
@@ -48,7 +49,7 @@ def test_imf_lowers_the_flying_td_slider_by_the_files_force(tmp_path):
     off = _edit(FTD / "Run.dat", tmp_path / "Run.dat", _after("output_shear", "  0              0              1"))
     results = {}
     for name, run in (("imf", FTD / "Run.dat"), ("no-imf", off)):
-        pb = static_problem_from_cml(FTD / "Rail.dat", run)
+        pb = cml_static_problem(FTD / "Rail.dat", run)
         pb.nx = pb.ny = 49
         pb.grid_kind = "graded"  # one grid for both (an adaptive grid adapts to each solution)
         results[name] = solve_static(pb)[1]
@@ -67,7 +68,7 @@ def test_altitude_humidity_and_custom_air_follow_the_file(tmp_path):
     c = cml_to_case_dict(TFC / "rail.dat", run)
     assert c["air"]["altitude_m"] == 3000.0
     case = cml_case(TFC / "rail.dat", run)
-    cond = OperatingConditions.from_case(case)
+    cond = operating_conditions(case)
     assert cond.p0 == pytest.approx(isa_pressure(3000.0))
     assert cond.mean_free_path == pytest.approx(68.636e-9 * 101325.0 / isa_pressure(3000.0), rel=1e-4)
     # humidity only with do_humidity = 1 (CML's switch)
@@ -77,7 +78,7 @@ def test_altitude_humidity_and_custom_air_follow_the_file(tmp_path):
     # custom air (use_standard_air = 0) at an altitude: the file's al at its p0, scaled to the ISA p0
     both = _edit(run, tmp_path / "run_c.dat", _after("output_shear", "  0              0              0"))
     rd = read_run_dat(both)
-    cond = OperatingConditions.from_case(cml_case(TFC / "rail.dat", both))
+    cond = operating_conditions(cml_case(TFC / "rail.dat", both))
     assert cond.mean_free_path == pytest.approx(rd.mean_free_path * rd.p0 / isa_pressure(3000.0), rel=1e-9)
     assert cond.viscosity == pytest.approx(rd.viscosity)
 

@@ -1,4 +1,4 @@
-"""CML writer (tfc.geometry.cml_writer): write → read back with tfc's own importer → same slider
+"""CML writer (tfc.io.cml_writer): write → read back with tfc's own importer → same slider
 and same static solution (spec §6.4, §6.6; CML Air manual v8 §4.1)."""
 from __future__ import annotations
 
@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tfc.airbearing.setup import solve_static, static_problem_from_case, static_problem_from_cml
+from tfc.airbearing.setup import solve_static
+from tfc.assembly import cml_static_problem, static_problem
 from tfc.config import load_case
 from tfc.geometry.cml import read_rail_dat, read_run_dat
-from tfc.geometry.cml_writer import CML_MIN_POIS, export_cml, rail_dat_text
+from tfc.io.cml_writer import CML_MIN_POIS, export_cml, rail_dat_text
 from tfc.geometry.slider import PointOfInterest, Rail, SliderGeometry, WallProfile
 
 REF = Path(__file__).resolve().parents[3] / "shared" / "reference"
@@ -108,8 +109,8 @@ def test_run_dat_round_trip_and_same_static_solution(air, tmp_path):
     case = load_case("builtin:femto-tfc", overrides=overrides)
     res = export_cml(case, tmp_path)
     assert read_run_dat(res.run_dat).use_standard_air is (air == "standard")
-    pa = static_problem_from_case(case)
-    pb = static_problem_from_cml(res.rail_dat, res.run_dat)
+    pa = static_problem(case)
+    pb = cml_static_problem(res.rail_dat, res.run_dat)
     _same_problem(pa, pb)
     assert pb.grid_kind == "adaptive"  # CML's iadpt = 1 stands for tfc's graded grid
     pb = dataclasses.replace(pb, grid_kind=pa.grid_kind)

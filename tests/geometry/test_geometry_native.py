@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import tomli_w
 
-from tfc.config.toml import parse_toml
+from tfc.toml_io import parse_toml
 from tfc.errors import ConfigError
 from tfc.geometry.builtin_sliders import BUILTIN_SLIDERS, builtin_slider
 from tfc.geometry.slider import SliderGeometry, slider_from_config

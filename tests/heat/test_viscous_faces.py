@@ -107,13 +107,14 @@ def test_rail_edge_heating_is_bounded_by_the_work_where_the_node_gradient_is_not
 def test_builtin_viscous_source_within_the_mechanical_work(name):
     """Every model on every built-in flying at 0 mW (coarse 49² grid): total viscous source
     into the slider ≤ Couette shear work + Poiseuille pressure work of the same face fluxes."""
-    from tfc.airbearing.setup import make_air_bearing, make_grid, static_problem_from_case
+    from tfc.airbearing.setup import make_air_bearing, make_grid
+    from tfc.assembly import static_problem
     from tfc.airbearing.conditions import SuspensionLoad
     from tfc.config import load_case
     from tfc.config.physics import air_properties, disk_temperature
 
     case = load_case(f"builtin:{name}")
-    pb = static_problem_from_case(case)
+    pb = static_problem(case)
     grid = make_grid(pb.slider, 49, 49, "graded")
     ab = make_air_bearing(pb, grid)
     res = ab.solve_attitude(SuspensionLoad.from_obj(case.suspension), pb.initial, tol=pb.tolerance)

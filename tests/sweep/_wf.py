@@ -90,7 +90,7 @@ def run_test_wedge(doc: dict[str, Any], *, base_dir: Path, out_root=None) -> Wor
     """The ``test-wedge`` workflow runner (writes its own run record)."""
     par = {**DEFAULTS, **doc.get("test_wedge", {})}
     if par.get("params_file"):  # an input file (its content is part of the case's cache key)
-        from tfc.config.toml import read_toml
+        from tfc.toml_io import read_toml
 
         pf = Path(par.pop("params_file"))
         par.update(read_toml(pf if pf.is_absolute() else Path(base_dir) / pf))

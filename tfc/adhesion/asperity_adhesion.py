@@ -267,7 +267,7 @@ class AsperityAdhesion:
         return hertz_adhesion_factor(np.asarray(omega) / self.eps, self.range_eps)
 
     def plastic_factor(self) -> float:
-        """f of a flattened (fully plastic) sphere: exterior gap (r² − a²)/2R, 1 − W(δ_r)/Δγ."""
+        """The factor f of a flattened (fully plastic) sphere: exterior gap (r² − a²)/2R, 1 − W(δ_r)/Δγ."""
         return 1.0 - float(_n_law(self.range_eps))
 
     def breakpoints(self, surface: SurfaceParameters) -> list[float]:

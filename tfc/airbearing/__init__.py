@@ -10,9 +10,9 @@ __all__ = ["Attitude", "OperatingConditions", "SuspensionLoad", "SLIP_MODELS", "
            "fk_poiseuille_flow_rate", "get_slip_model", "adapted_grid", "graded_grid", "OneDResult",
            "solve_1d", "StaticResult", "PressureSolution", "StaticAirBearing"]
 
-from .setup import StaticProblem, solve_static, static_problem_from_case, static_problem_from_cml  # noqa: E402
+from .setup import StaticProblem, solve_static  # noqa: E402
 
-__all__ += ["StaticProblem", "solve_static", "static_problem_from_case", "static_problem_from_cml"]
+__all__ += ["StaticProblem", "solve_static"]
 
 from .interface_static import (  # noqa: E402
     ContactAwareAirBearing, ContactStaticResult, contact_force_threshold, contact_onset, continuation_in_rpm)

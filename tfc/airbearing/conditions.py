@@ -49,19 +49,6 @@ class OperatingConditions:
         Y = y - 0.5 * width + self.radius * math.cos(self.skew)
         return self.omega * Y, -self.omega * X
 
-    @classmethod
-    def from_case(cls, case: Any) -> "OperatingConditions":
-        """From a ``tfc.config.Case`` (``case.disk``, ``case.air`` through
-        :func:`tfc.config.physics.air_properties`, the accommodation of ``case.heat``)."""
-        from ..config.physics import air_properties
-
-        d = case.disk
-        air = air_properties(case)
-        alpha = getattr(getattr(case, "heat", None), "momentum_accommodation", None)
-        return cls(omega=float(d.omega), radius=float(d.radius), skew=float(getattr(d, "skew", 0.0)),
-                   p0=float(air.p0), mean_free_path=float(air.mean_free_path), viscosity=float(air.viscosity),
-                   accommodation=1.0 if alpha is None else float(alpha))
-
 
 @dataclass(frozen=True)
 class Attitude:

@@ -968,7 +968,7 @@ class _RpmProblem(ContinuationProblem):
                                                max_iterations=self.max_iterations)
 
 
-def continuation_in_rpm(case_or_problem: Any, rpms: Sequence[float], interface: Any = None, *,
+def continuation_in_rpm(problem: Any, rpms: Sequence[float], interface: Any = None, *,
                         grid: ABSGrid | None = None, nx: int | None = None, ny: int | None = None,
                         initial: Attitude | None = None, added_height: np.ndarray | None = None,
                         arclength: str = "auto", tol: float | None = None, max_iterations: int | None = None,
@@ -987,13 +987,12 @@ def continuation_in_rpm(case_or_problem: Any, rpms: Sequence[float], interface: 
 
     Parameters
     ----------
-    case_or_problem : Case or StaticProblem
-        A ``tfc.config.Case`` (→ :func:`~tfc.airbearing.setup.static_problem_from_case`) or a
-        :class:`~tfc.airbearing.setup.StaticProblem`.
+    problem : StaticProblem
+        The static problem (of a case: :func:`tfc.assembly.static_problem`).
     rpms : sequence of float
         Disk speeds (rpm).
     interface : InterfaceParameters, dict, "none" or None
-        None: ``case.interface`` when a case is given.
+        The interface in the balance (None: none).
     grid, nx, ny
         The ABS grid (default: the problem's graded grid, ``nx``/``ny`` overriding its size).
     ds, ds_max : float
@@ -1003,15 +1002,10 @@ def continuation_in_rpm(case_or_problem: Any, rpms: Sequence[float], interface: 
         Where the sweep starts from the problem's initial attitude (default: the problem's own
         rpm when above ``max(rpms)``, else ``max(rpms)``); the start root is not reported.
     """
-    from .setup import StaticProblem, make_grid, static_problem_from_case
+    from .setup import make_grid
 
-    case = None
-    if isinstance(case_or_problem, StaticProblem):
-        pb = case_or_problem
-    else:
-        case = case_or_problem
-        pb = static_problem_from_case(case)
-    ip = _as_interface(interface, case)
+    pb = problem
+    ip = _as_interface(interface)
     if grid is None:
         kind = pb.grid_kind if pb.grid_kind in ("uniform", "graded") else "graded"
         grid = make_grid(pb.slider, int(nx or pb.nx), int(ny or pb.ny), kind)

@@ -1,15 +1,14 @@
-"""Build and run the static air bearing from a case or from CML rail.dat/run.dat (spec §6.6).
+"""Build and run the static air bearing (spec §6.6).
 
-:func:`static_problem_from_case` and :func:`static_problem_from_cml` return a
-:class:`StaticProblem` (geometry, conditions, suspension, grid choice, initial attitude) and
-:func:`solve_static` runs it: the attitude on a graded grid, or for ``grid_kind = "adaptive"``
+A :class:`StaticProblem` (geometry, conditions, suspension, grid choice, initial attitude; of a
+case or CML files: :func:`tfc.assembly.static_problem`, :func:`tfc.assembly.cml_static_problem`)
+is run by :func:`solve_static`: the attitude on a graded grid, or for ``grid_kind = "adaptive"``
 a second solve on a grid adapted to the first pressure field (warm-started by interpolation).
 """
 from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -78,34 +77,6 @@ def parse_grid(text: str) -> tuple[int, int]:
 
     check_grid_memory(nx, ny, "--grid")
     return nx, ny
-
-
-def static_problem_from_case(case: Any) -> StaticProblem:
-    """From a validated ``tfc.config.Case``."""
-    s = case.solver
-    kind = s.grid
-    return StaticProblem(
-        slider=case.slider, conditions=OperatingConditions.from_case(case),
-        suspension=SuspensionLoad.from_obj(case.suspension), nx=int(s.grid_nx), ny=int(s.grid_ny),
-        slip_model=str(s.slip_model), grid_kind=kind if kind in GRID_KINDS else "graded",
-        initial=Attitude(float(s.initial_fh), float(s.initial_pitch), float(s.initial_roll)),
-        tolerance=float(s.tolerance), max_iterations=int(s.max_iterations),
-        interface=getattr(case, "interface", None))
-
-
-def cml_case(rail: str | Path, run: str | Path, tfcrun: str | Path | None = None):
-    """The validated case of CML files (:func:`tfc.geometry.cml.cml_to_case_dict`, then the schema)."""
-    from ..config.loader import validate_case
-    from ..geometry.cml import cml_to_case_dict
-
-    return validate_case(cml_to_case_dict(rail, run, tfcrun), label=str(run), base_dir=Path(run).resolve().parent)
-
-
-def static_problem_from_cml(rail: str | Path, run: str | Path, case: Any = None) -> StaticProblem:
-    """From CML files, honouring run.dat semantics (standard air, altitude, humidity, imodel, grid,
-    load conventions, accommodation, use_imf), through the same case schema as a TOML case
-    (``case``: the one :func:`cml_case` made of these files, if at hand)."""
-    return static_problem_from_case(case if case is not None else cml_case(rail, run))
 
 
 def make_grid(slider: Any, nx: int, ny: int, kind: str) -> ABSGrid:

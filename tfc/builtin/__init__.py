@@ -1,0 +1,1 @@
+"""Built-in data shipped with tfc: cases and calibrated FE bodies (TOML)."""

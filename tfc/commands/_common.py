@@ -28,7 +28,7 @@ def add_set_argument(p: argparse.ArgumentParser) -> None:
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
     """``["disk.rpm=7200", "heat.model='ju'"]`` → ``{"disk.rpm": 7200, "heat.model": "ju"}``."""
-    from ..config.toml import parse_toml
+    from ..toml_io import parse_toml
     from ..errors import ConfigError, Problem
 
     out: dict[str, Any] = {}

@@ -42,7 +42,7 @@ def run_workflow_command(args: argparse.Namespace, kind: str, printer=None) -> i
 
         doc = cml_workflow_doc(doc, kind, rail, run, getattr(args, "tfcrun", None))
     elif not args.workflow:
-        raise ConfigError([Problem("WF.toml", f"give a workflow file, or --rail and --run for a CML case")])
+        raise ConfigError([Problem("WF.toml", "give a workflow file, or --rail and --run for a CML case")])
     if doc.get("workflow") != kind:
         raise ConfigError([Problem("workflow", f"this file is a {doc.get('workflow')!r} workflow; "
                                    f"run it with `tfc {doc.get('workflow')}`", doc.get("workflow"))])
@@ -57,30 +57,3 @@ def run_workflow_command(args: argparse.Namespace, kind: str, printer=None) -> i
             if not isinstance(v, (list, dict)):
                 print(f"  {k} = {v}")
     return 0
-
-
-def write_track_outputs(rec, track, raw=None) -> dict:
-    """Record the disk track of a run (spec §10): ``track.png`` (the raw and burnished profiles
-    when burnished), ``track_spectrum.csv`` (Welch PSD of each, dB re 1 nm²/Hz against the
-    temporal frequency at the track speed) and their summaries (RMS, peaks) for ``summary.json``."""
-    import numpy as np
-
-    from ..io.plot_dynamics import plot_track
-
-    burnished = raw is not None and raw is not track
-    tracks = {"raw": raw, "burnished": track} if burnished else {"track": track}
-    info = {"track": track.summary()}
-    if burnished:
-        info["track_raw"] = raw.summary()
-    step = max(1, track.n // 20000)
-    rec.save_figure("track.png", plot_track(track.xi[::step] * 1e3,
-                                            {k: t.z[::step] * 1e9 for k, t in tracks.items()},
-                                            title=track.name))
-    spectra = {k: t.spectrum() for k, t in tracks.items()}
-    main = spectra["burnished" if burnished else "track"]
-    columns, data = ["f_kHz", "psd_dB_re_nm2_Hz"], [main.f * 1e-3, main.db(1e-18)]
-    if burnished:
-        columns.append("raw_psd_dB_re_nm2_Hz")
-        data.append(spectra["raw"].db(1e-18))
-    rec.write_csv("track_spectrum.csv", columns, np.column_stack(data))
-    return info

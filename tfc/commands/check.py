@@ -29,7 +29,7 @@ def _file_kind(source: str) -> tuple[str, dict | None]:
     top-level ``workflow = ...``, a sweep file a ``[sweep]`` table or a ``base``)."""
     from pathlib import Path
 
-    from ..config.toml import read_toml
+    from ..toml_io import read_toml
 
     if source.startswith("builtin:") or not Path(source).is_file():
         return "case", None
@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     import tomli_w
 
     from ..io.records import _tomlable
-    from ..workflows.validate import case_body_model
+    from ..assembly import body_model
 
     kind, _ = _file_kind(args.case)
     if kind == "workflow":
@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     if kind == "sweep":
         return _check_sweep(args)
     case = load_case(args.case, parse_overrides(args.overrides))
-    case_body_model(case)  # [body] model and overrides (typos with did-you-mean), as the coupled runs build it
+    body_model(case)  # [body] model and overrides (typos with did-you-mean), as the coupled runs build it
     # custom-only air keys that standard air leaves out are shown as the values used (in derived.air)
     rows = [r for r in case.si_table() if not (r[0].startswith("air.") and r[1] is None)]
     si = {name: value for name, value, _ in rows}

@@ -2,7 +2,7 @@
 
 The inverse of ``tfc convert-cml``: writes the slider geometry and the static operating point
 in the stock CML Air formats so the design can be flown there (see
-:mod:`tfc.geometry.cml_writer` for what CML cannot express and how it is written; each such
+:mod:`tfc.io.cml_writer` for what CML cannot express and how it is written; each such
 setting is printed as a note).
 """
 from __future__ import annotations
@@ -29,7 +29,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..config import load_case
-    from ..geometry.cml_writer import export_cml
+    from ..io.cml_writer import export_cml
 
     case = load_case(args.case, overrides=parse_overrides(args.overrides or []))
     try:

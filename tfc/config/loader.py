@@ -18,7 +18,7 @@ from ..errors import ConfigError, Problem, TfcError
 from ..registry import did_you_mean
 from ..units import to_si, si_unit
 from .schema import REQUIRED, SECTION_BY_NAME, SECTIONS, Field, Section, resolve_ref
-from .toml import read_toml
+from ..toml_io import read_toml
 
 BUILTIN_PREFIX = "builtin:"
 #: output-only table of a resolved configuration (values derived from the inputs; ignored on input)
@@ -85,7 +85,7 @@ class Case:
         return out
 
     def hash(self) -> str:
-        from ..io.records import config_hash
+        from ..jsonable import config_hash
 
         return config_hash(self.display)
 

@@ -44,7 +44,7 @@ from __future__ import annotations
 import functools
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.special import roots_jacobi, roots_legendre
@@ -257,9 +257,7 @@ class AsperityTable:
 
 def build_table(load_terms: list[Term], area_terms: list[Term], psi: float, *, u_max: float = 6.0,
                 d_min: float = -3.0, n: int = 2001, scaled: bool = True) -> AsperityTable:
-    """Tabulate Σ terms on a uniform d* grid on ``[d_min, u_max]`` with exact derivatives.
-
-    """
+    """Tabulate Σ terms on a uniform d* grid on ``[d_min, u_max]`` with exact derivatives."""
     problems = []
     if not (u_max > 0 and math.isfinite(u_max)):
         problems.append(Problem("contact.u_max", "upper truncation must be finite and > 0", u_max))

@@ -180,7 +180,6 @@ def solve_cg(op, h: np.ndarray, H: float | None = None, *, load: float | None = 
     delta = 0.0
     history: list[float] = []
     approach = 0.0
-    free_ok = None
     for it in range(1, max_iter + 1):
         g = u + h
         if p0 is None and it == 1 and not lc:
@@ -596,7 +595,6 @@ def elastic_contact_nonuniform(gap, x_nodes, y_nodes, E_star: float, H: float | 
     xn, yn, xc, yc, hx, hy, area = tensor_cells(x_nodes, y_nodes)
     C = influence_matrix(xc, yc, hx, hy, E_star, xn, yn)
     Cs, hs = symmetrized(C, area, h.ravel())
-    op = DenseOperator(Cs)
     hs = hs.reshape(h.shape)
     opf = DenseOperator(Cs, h.shape)
     if method == "cg":

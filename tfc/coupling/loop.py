@@ -18,15 +18,14 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from ..airbearing.conditions import Attitude, SuspensionLoad
 from ..airbearing.results import StaticResult
-from ..airbearing.setup import interface_active, make_air_bearing, problem_grid, static_problem_from_case, warm_start
-from ..config.physics import air_properties, disk_temperature
+from ..airbearing.setup import interface_active, make_air_bearing, problem_grid, warm_start
 from ..heat import ABSThermalLoad, abs_thermal_load
 from ..progress import VERBOSE
 from .fixed_point import solve_fixed_point
@@ -85,50 +84,35 @@ class TFCPoint:
         return out
 
 
-def slider_body(case, constraint: str | None = None):
-    """The FE body of a case: ``[body] model`` (``auto``: the built-in slider's name when it is a
-    body model, else the parametric body on the slider outline), with its overrides, the ambient
-    temperature as the non-ABS sink and the stress-free reference temperature (spec §7.9, §13)."""
-    from fem_models import BODY_MODELS, SliderBody, get_body_model
-    from fem_models.heater import HeaterSpec
-
-    s = case.slider
-    name = case.body.model
-    if name == "auto":
-        name = s.name if s.name in BODY_MODELS else "parametric"
-    tr = s.transducer
-    c = case.coupling
-    model = get_body_model(name, (tr.x, tr.y), case.body.overrides or {},
-                           outline=(s.length, s.width, s.thickness))
-    return SliderBody(model, ambient_temperature=case.air.temperature,
-                      reference_temperature=case.body.reference_temperature,
-                      constraint=constraint or c.constraint,
-                      window=(c.window_x[0], c.window_x[1], c.window_y[0], c.window_y[1]),
-                      heater=HeaterSpec.from_section(case.body))
-
-
 class CoupledTFC:
     """Air bearing, heat-transfer model and FE body of one case, set up once for many powers.
+
+    Built from a case by :func:`tfc.assembly.coupled_loop`.
 
     Parameters
     ----------
     case : tfc.config.Case
-    grid : (nx, ny), optional
-        Air-bearing grid size (default: ``[solver] grid_nx/grid_ny``). The loop flies on the case's
-        grid (:func:`tfc.airbearing.setup.problem_grid`): with ``grid = "adaptive"`` the grid adapted
-        once to the unheated slider, the same grid ``tfc static`` uses, kept fixed for every power.
-    body : SliderBody, optional
-        A prepared FE body (default: :func:`slider_body`).
+        The case (its ``[coupling]`` and ``[heat]`` options, slider and suspension).
+    problem : tfc.airbearing.setup.StaticProblem
+        The static air-bearing problem, at the grid size the loop flies on. The loop flies on the
+        problem's grid (:func:`tfc.airbearing.setup.problem_grid`): with ``grid_kind = "adaptive"``
+        the grid adapted once to the unheated slider, the same grid ``tfc static`` uses, kept fixed
+        for every power.
+    air : tfc.air.AirProperties
+        The case's air at its ambient temperature (:func:`tfc.assembly.air_properties`).
+    disk_temperature : float
+        Disk temperature (K).
+    body : fem_models.SliderBody, or a function returning one
+        The FE body (a function is called after the air bearing is set up, so the set-up times of
+        the two are reported apart).
     """
 
-    def __init__(self, case, grid: tuple[int, int] | None = None, body=None):
+    def __init__(self, case, problem, *, air, disk_temperature: float, body):
         from fem_models import AbsLoad
 
         self._AbsLoad = AbsLoad
         self.case = case
-        pb = static_problem_from_case(case)
-        if grid is not None:
-            pb.nx, pb.ny = int(grid[0]), int(grid[1])
+        pb = problem
         self.problem = pb
         t0 = time.perf_counter()
         self.grid, first = problem_grid(pb)
@@ -136,18 +120,25 @@ class CoupledTFC:
         self.airbearing = make_air_bearing(pb, self.grid)
         self.contact_aware = interface_active(pb.interface)
         self.suspension = SuspensionLoad.from_obj(case.suspension)
-        self.air = air_properties(case)
-        self.disk_temperature = disk_temperature(case)
+        self.air = air
+        self.disk_temperature = disk_temperature
         self.heat_options = case.heat
         X, Y = self.grid.mesh()
         self.velocity = pb.conditions.velocity(X, Y, pb.slider.length, pb.slider.width)
         t1 = time.perf_counter()
-        self.body = body if body is not None else slider_body(case)
+        self.body = body() if callable(body) else body
         if hasattr(self.body, "expect_resolves"):  # a coupled loop re-solves the body every iteration
             self.body.expect_resolves()
         self.setup_wall_s = {"airbearing": t1 - t0, "fe": time.perf_counter() - t1}
         log.info("coupled TFC model: air-bearing grid %dx%d %s, FE %d dofs, setup %.1f s",
                  pb.nx, pb.ny, pb.grid_kind, self.body.dofs, time.perf_counter() - t0)
+
+    def companion(self, grid: tuple[int, int] | None = None, body=None) -> "CoupledTFC":
+        """The same loop on another air-bearing grid size and/or FE body (the grid-convergence
+        companions of :class:`tfc.coupling.resolution.GridCheck`)."""
+        pb = self.problem if grid is None else replace(self.problem, nx=int(grid[0]), ny=int(grid[1]))
+        return CoupledTFC(self.case, pb, air=self.air, disk_temperature=self.disk_temperature,
+                          body=self.body if body is None else body)
 
     def grid_info(self) -> dict[str, Any]:
         """The air-bearing grid of the coupled runs (size and kind, as ``[solver]`` says)."""

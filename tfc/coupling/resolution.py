@@ -101,8 +101,6 @@ class GridCheck:
     """
 
     def __init__(self, model, mode: str = "both", ratio: int = 2, order: float = 1.0):
-        from .loop import CoupledTFC
-
         if mode not in MODES:
             raise ConfigError([Problem("coupling.grid_check", f"allowed: {', '.join(MODES)}", mode)])
         self.model, self.mode, self.ratio, self.order = model, mode, int(ratio), float(order)
@@ -111,7 +109,7 @@ class GridCheck:
         if mode in ("both", "air-bearing"):
             nx, ny = model.grid.nx, model.grid.ny
             g = (coarse_grid_size(nx, ratio), coarse_grid_size(ny, ratio))
-            self.companions["air_bearing"] = CoupledTFC(model.case, grid=g, body=model.body)
+            self.companions["air_bearing"] = model.companion(grid=g, body=model.body)
             self.ratios["air_bearing"] = (nx - 1) / (g[0] - 1)
         self.unavailable: dict[str, str] = {}
         if mode in ("both", "body"):
@@ -123,8 +121,7 @@ class GridCheck:
             else:
                 r = (model.body.dofs / body.dofs) ** (1.0 / 3.0)
                 if r > 1.0:   # else the mesh cannot get coarser: no estimate from it
-                    self.companions["body"] = CoupledTFC(model.case, grid=(model.grid.nx, model.grid.ny),
-                                                         body=body)
+                    self.companions["body"] = model.companion(grid=(model.grid.nx, model.grid.ny), body=body)
                     self.ratios["body"] = r
                 else:
                     self.unavailable["body"] = "the FE mesh does not get coarser"

@@ -1,5 +1,6 @@
-"""Slider equations of motion: 3-DOF and 6-DOF rigid slider on a suspension (spec §9.2, §9.3,
-§9.8, §12.5, Appendix A.8, A.9). The frame definition and the derivation of the rotating-frame
+"""Slider equations of motion: 3-DOF and 6-DOF rigid slider on a suspension.
+
+Spec §9.2, §9.3, §9.8, §12.5, Appendix A.8, A.9. The frame definition and the derivation of the rotating-frame
 (Coriolis, Euler, centrifugal) and gyroscopic terms are in docs/dynamics.md; in short:
 
 Frame and coordinates

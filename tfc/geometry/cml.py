@@ -62,7 +62,7 @@ CML_SCHEMES: dict[int, str] = {0: "upwind", 1: "hybrid", 2: "power-law", 3: "cen
 
 
 def slip_model_name(imodel: int) -> str:
-    """tfc slip-model name for a CML ``imodel`` (0..4); ``ValueError`` for other values."""
+    """The tfc slip-model name for a CML ``imodel`` (0..4); ``ValueError`` for other values."""
     try:
         return CML_SLIP_MODELS[int(imodel)]
     except KeyError:
@@ -373,7 +373,7 @@ class RunDat:
 
     @property
     def slip_model(self) -> str:
-        """tfc slip-model name of ``imodel`` (CML_SLIP_MODELS)."""
+        """The tfc slip-model name of ``imodel`` (CML_SLIP_MODELS)."""
         return slip_model_name(self.imodel)
 
     @property
@@ -415,7 +415,7 @@ def _clean_label(tok: str) -> str:
 
 
 def _split_sections(lines: list[str]) -> list[tuple[str, int, list[tuple[int, str]]]]:
-    """[(section name, header line number, [(line number, text), ...]), ...]"""
+    """The sections of a CML file: ``[(section name, header line number, [(line number, text), ...]), ...]``."""
     out: list[tuple[str, int, list[tuple[int, str]]]] = []
     for i, text in enumerate(lines):
         m = _HEADER_RE.match(text)

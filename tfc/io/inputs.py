@@ -87,7 +87,7 @@ def input_digests(config: Mapping[str, Any], base_dir: str | Path | None = None,
 
 def _follow_toml(path: Path, name: str, depth: int, out: dict) -> None:
     try:
-        from ..config.toml import read_toml
+        from ..toml_io import read_toml
 
         doc = read_toml(path)
     except Exception:  # an unreadable file is reported by whoever loads it; its bytes are hashed

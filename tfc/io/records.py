@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import csv
 import datetime as _dt
-import hashlib
 import io
 import json
 import logging
@@ -28,17 +27,12 @@ from typing import Any, Iterator, Mapping, Sequence
 import numpy as np
 
 from .. import __version__
+from ..jsonable import config_hash, jsonable as _jsonable  # noqa: F401  (config_hash: imported from here too)
 from .atomic import atomic_path, atomic_write
 
 log = logging.getLogger(__name__)
 
 DEFAULT_ROOT = Path("results")
-
-
-def config_hash(config: Mapping[str, Any]) -> str:
-    """SHA-256 of the canonical JSON of a configuration (key order does not matter)."""
-    blob = json.dumps(_jsonable(config), sort_keys=True, separators=(",", ":")).encode()
-    return hashlib.sha256(blob).hexdigest()
 
 
 def git_commit() -> str | None:
@@ -285,22 +279,6 @@ def _csv_cell(v):
     if isinstance(v, (float, np.floating)):
         return repr(float(v))
     return v
-
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return str(obj)
-    if isinstance(obj, Path):
-        return str(obj)
-    return obj
 
 
 def _tomlable(obj: Any) -> Any:

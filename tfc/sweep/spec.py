@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from ..config.toml import read_toml
+from ..toml_io import read_toml
 from ..errors import ConfigError, Problem
 from ..io.inputs import content_hash
 from ..registry import did_you_mean

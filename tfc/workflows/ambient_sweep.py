@@ -39,7 +39,8 @@ from matplotlib.figure import Figure
 
 from ..config.loader import validate_table
 from ..config.schema import Field as F, Section
-from ..coupling.loop import CoupledTFC, TFCPoint, slider_body
+from ..coupling.loop import TFCPoint
+from ..assembly import coupled_loop, fe_body
 from ..errors import ConvergenceError, CrashError
 from ..progress import progress
 from .base import WORKFLOWS, WorkflowResult
@@ -123,11 +124,11 @@ def run_ambient_sweep_workflow(doc: dict, *, base_dir: Path = Path("."), out_roo
     n_total = len(cases) + len(temps) * len(powers)
     with RunRecord.create("ambient-sweep", config, out_root) as rec:
         with rec.stage("setup"):
-            body0 = slider_body(base_case)
+            body0 = fe_body(base_case)
         with progress("ambient sweep", total=n_total, logger=log) as bar:
             for T, case in cases.items():
                 with rec.stage("setup"):
-                    stress_free = CoupledTFC(case, body=body0.with_temperatures(T, reference_temperature=T))
+                    stress_free = coupled_loop(case, body=body0.with_temperatures(T, reference_temperature=T))
                 try:
                     with rec.stage("solve"):
                         points[("A", T, 0.0)] = stress_free.equilibrium(0.0)
@@ -139,7 +140,7 @@ def run_ambient_sweep_workflow(doc: dict, *, base_dir: Path = Path("."), out_roo
                 if T not in temps:
                     continue
                 with rec.stage("setup"):
-                    model = CoupledTFC(case, body=body0.with_temperatures(T, reference_temperature=t_ref))
+                    model = coupled_loop(case, body=body0.with_temperatures(T, reference_temperature=t_ref))
                 warm = None
                 for P in powers:
                     try:

@@ -9,19 +9,28 @@ protocol settings (powers, models, ...). Every workflow kind registers a runner 
 from __future__ import annotations
 
 import copy
+import importlib
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from ..config.toml import read_toml
+from ..toml_io import read_toml
 from ..errors import ConfigError, Problem
 from ..registry import Registry, did_you_mean
 from ..threads import blas_limited
 
 log = logging.getLogger(__name__)
 
-WORKFLOWS = Registry("workflow")
+
+
+def _register_builtin_workflows() -> None:
+    importlib.import_module("tfc.workflows.builtin")
+
+
+#: every workflow kind: name -> runner ``(doc, *, base_dir, out_root) -> WorkflowResult``; the
+#: built-in kinds are registered on the first look-up (:mod:`tfc.workflows.builtin`)
+WORKFLOWS = Registry("workflow", loader=_register_builtin_workflows)
 
 
 @dataclass

@@ -27,6 +27,7 @@ from matplotlib.figure import Figure
 from ..config.loader import validate_table
 from ..config.schema import Field as F, Section
 from ..coupling.continuation import PowerPath, PowerUnreachableError
+from ..assembly import coupled_loop
 from ..coupling.loop import CoupledTFC
 from ..errors import ConfigError, ConvergenceError, Problem
 from ..heat import HeatOptions
@@ -189,7 +190,7 @@ def run_compare_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None
         with progress("heat-model comparison", total=len(models) * len(cases), logger=log) as bar:
             for T, case in cases.items():
                 with rec.stage("setup"):
-                    model = models_by_T[T] = CoupledTFC(case)
+                    model = models_by_T[T] = coupled_loop(case)
                 for name, opts in models:
                     with rec.stage("solve"):
                         r = runs[(name, T)] = run_model(model, opts, proto)

@@ -28,7 +28,7 @@ import numpy as np
 from ..config.loader import validate_table
 from ..config.schema import Field as F, Section
 from ..coupling.continuation import PowerPath, PowerUnreachableError
-from ..coupling.loop import CoupledTFC
+from ..assembly import coupled_loop
 from ..progress import progress
 from .base import WORKFLOWS, WorkflowResult
 from .cases import workflow_case
@@ -67,7 +67,7 @@ def run_export_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None)
     rows, failed = [], []
     with RunRecord.create("export-protrusion", config, out_root, base_dir=case.base_dir) as rec:
         with rec.stage("setup"):
-            model = CoupledTFC(case)
+            model = coupled_loop(case)
         path = PowerPath(model)
         points = []
         with progress("protrusion export", total=len(proto.powers), logger=log) as bar:

@@ -164,10 +164,10 @@ def run_fit_body_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=Non
     with RunRecord.create("fit-body", config, out_root) as rec:
         with rec.stage("abs_load"):
             if proto.abs_load == "target":
-                from ..coupling.loop import CoupledTFC
+                from ..assembly import coupled_loop
                 from fem_models import SliderBody
 
-                coupled = CoupledTFC(case, body=SliderBody(make_body(fit.start_values), window=target.window(
+                coupled = coupled_loop(case, body=SliderBody(make_body(fit.start_values), window=target.window(
                     case.slider.length, case.slider.width), **body_options(case)))
                 fit.abs_load, load_info = target_abs_load(coupled, target, power)
             else:
@@ -232,12 +232,12 @@ def _verify(case, make_body, result, target, power: float, tol: Mapping[str, flo
     from fem_models import SliderBody
     from fem_models.calibration import acceptance, compare_maps
 
-    from ..coupling.loop import CoupledTFC
+    from ..assembly import coupled_loop
     from ..geometry.grid import ABSGrid
 
     body = SliderBody(make_body(result.parameters), window=target.window(case.slider.length, case.slider.width),
                       **body_options(case))
-    model = CoupledTFC(case, body=body)
+    model = coupled_loop(case, body=body)
     p0 = model.equilibrium(0.0)
     pt = model.equilibrium(power, p0)
     prot = body.protrusion_on(ABSGrid(target.x, target.y), pt.body).relative

@@ -1,4 +1,5 @@
-"""Writers shared by the TFC workflows: per-point fields (NPZ, CSV, VTU, PNG) and curves."""
+"""Writers shared by the workflows: per-point fields of the TFC loop (NPZ, CSV, VTU, PNG), curves and
+the disk track of the dynamics runs."""
 from __future__ import annotations
 
 from typing import Any
@@ -88,3 +89,28 @@ def plot_touchdown_curve(outcome) -> Figure:
     ax.legend()
     fig.tight_layout()
     return fig
+
+
+def write_track_outputs(rec, track, raw=None) -> dict:
+    """Record the disk track of a run (spec §10): ``track.png`` (the raw and burnished profiles
+    when burnished), ``track_spectrum.csv`` (Welch PSD of each, dB re 1 nm²/Hz against the
+    temporal frequency at the track speed) and their summaries (RMS, peaks) for ``summary.json``."""
+    from ..io.plot_dynamics import plot_track
+
+    burnished = raw is not None and raw is not track
+    tracks = {"raw": raw, "burnished": track} if burnished else {"track": track}
+    info = {"track": track.summary()}
+    if burnished:
+        info["track_raw"] = raw.summary()
+    step = max(1, track.n // 20000)
+    rec.save_figure("track.png", plot_track(track.xi[::step] * 1e3,
+                                            {k: t.z[::step] * 1e9 for k, t in tracks.items()},
+                                            title=track.name))
+    spectra = {k: t.spectrum() for k, t in tracks.items()}
+    main = spectra["burnished" if burnished else "track"]
+    columns, data = ["f_kHz", "psd_dB_re_nm2_Hz"], [main.f * 1e-3, main.db(1e-18)]
+    if burnished:
+        columns.append("raw_psd_dB_re_nm2_Hz")
+        data.append(spectra["raw"].db(1e-18))
+    rec.write_csv("track_spectrum.csv", columns, np.column_stack(data))
+    return info

@@ -15,7 +15,6 @@ model (the attitude solve crashes) and are listed, not tabulated.
 from __future__ import annotations
 
 import logging
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ from ..config.loader import validate_table
 from ..config.schema import Field as F, Section
 from ..coupling.continuation import PathValues, PowerPath, PowerUnreachableError
 from ..coupling.loop import CoupledTFC, TFCPoint
+from ..assembly import coupled_loop
 from ..coupling.touchdown import find_touchdown
 from ..errors import ConfigError, Problem
 from ..progress import progress
@@ -108,7 +108,7 @@ def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=
     the sweep's points and its crash, predicts the crossing from the flying points and reports
     a flying power with its termination (:func:`~tfc.coupling.touchdown.find_touchdown`).
     ``heat_options`` replaces the case's heat model (model comparisons)."""
-    model = model or CoupledTFC(case)
+    model = model or coupled_loop(case)
     threshold = protocol.glide_height if protocol.criterion == "glide-height" else protocol.threshold
     if threshold is None:
         raise ConfigError([Problem("touchdown.glide_height_nm", "is required with criterion = \"glide-height\"")])
@@ -200,7 +200,7 @@ def run_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=No
     config = {"workflow": "touchdown", "case": case.resolved(), "touchdown": disp}
     with RunRecord.create("touchdown", config, out_root, base_dir=case.base_dir) as rec:
         with rec.stage("setup"):
-            model = CoupledTFC(case)
+            model = coupled_loop(case)
         with rec.stage("solve"):
             try:
                 out = run_touchdown(case, proto, model)

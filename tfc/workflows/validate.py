@@ -21,11 +21,13 @@ _PROTOCOL_SECTIONS: dict[str, tuple[str, tuple[str, ...]]] = {
     "export-protrusion": ("tfc.workflows.export_protrusion", ()),
     "ambient-sweep": ("tfc.workflows.ambient_sweep", ()),
     "compare-heat-models": ("tfc.workflows.compare_heat_models", ("models",)),
+    "static": ("tfc.workflows.static", ()),
+    "thermal": ("tfc.workflows.thermal", ()),
 }
 # built-in kinds that run on a case (plugin workflows validate their own documents)
-_CASE_KINDS = {"static", "touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models", "dynamics"}
+_CASE_KINDS = {"static", "thermal", "touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models", "dynamics"}
 # kinds that solve the FE body (their case's [body] is built)
-_BODY_KINDS = {"touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models"}
+_BODY_KINDS = {"thermal", "touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models"}
 
 
 def validate_protocol(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dict[str, Any]:
@@ -73,7 +75,9 @@ def validate_workflow(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dic
 
         _collect(problems, lambda: check_grid_memory(case.solver.grid_nx, case.solver.grid_ny))
         if kind in _BODY_KINDS:
-            body = _collect(problems, lambda: case_body_model(case))
+            from ..assembly import body_model
+
+            body = _collect(problems, lambda: body_model(case))
             if body is not None:
                 from fem_models.mesh import check_mesh_memory
 
@@ -81,29 +85,17 @@ def validate_workflow(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dic
                 _collect(problems, lambda: check_mesh_memory(body))
     if kind == "dynamics":
         if case is not None:
-            from ..airbearing.conditions import OperatingConditions
+            from ..assembly import operating_conditions
             from ..dynamics.run_config import parse_dynamics_table
 
             setup = _collect(problems, lambda: parse_dynamics_table(
-                doc.get("dynamics", {}), base_dir, disk_speed=OperatingConditions.from_case(case).speed))
+                doc.get("dynamics", {}), base_dir, disk_speed=operating_conditions(case).speed))
             out["protocol"] = getattr(setup, "resolved", None)
     else:
         out["protocol"] = _collect(problems, lambda: validate_protocol(doc, base_dir))
     if problems:
         raise ConfigError(problems)
     return out
-
-
-def case_body_model(case):
-    """The FE body model of a case as the coupled loop builds it (model and overrides; no mesh)."""
-    from fem_models import BODY_MODELS, get_body_model
-
-    s = case.slider
-    name = case.body.model
-    if name == "auto":
-        name = s.name if s.name in BODY_MODELS else "parametric"
-    tr = s.transducer
-    return get_body_model(name, (tr.x, tr.y), case.body.overrides or {}, outline=(s.length, s.width, s.thickness))
 
 
 def _case(doc: Mapping[str, Any], base_dir: Path):

@@ -38,9 +38,9 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from ..io.atomic import atomic_write
+from .atomic import atomic_write
 from ..units import from_si
-from .slider import SliderGeometry
+from ..geometry.slider import SliderGeometry
 
 log = logging.getLogger(__name__)
 
@@ -292,12 +292,14 @@ def export_cml(case: Any, directory: str | Path, *, force: bool = False) -> CMLE
     CMLExport
         The two paths and the notes on settings CML cannot express exactly (also logged).
     """
-    from ..airbearing.setup import StaticProblem, static_problem_from_case
+    from ..airbearing.setup import StaticProblem
 
     if isinstance(case, StaticProblem):
         problem, std_T = case, None
     else:
-        problem = static_problem_from_case(case)
+        from ..assembly import static_problem
+
+        problem = static_problem(case)
         std_T = float(case.air.temperature) if case.air.properties == "standard" else None
     out = Path(directory)
     paths = (out / "rail.dat", out / "run.dat")

@@ -10,7 +10,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import InputFileError
+from .errors import InputFileError
 
 __all__ = ["read_tensor_csv"]
 

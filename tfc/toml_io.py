@@ -10,7 +10,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from ..errors import InputFileError
+from .errors import InputFileError
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
