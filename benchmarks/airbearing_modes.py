@@ -27,7 +27,7 @@ def main(argv=None) -> int:
     from tfc.airbearing.steady import StaticAirBearing
     from tfc.config import load_case
     from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
-    from tfc.dynamics.slider_eom import SliderBody, Suspension
+    from tfc.dynamics.slider_eom import RigidSlider, Suspension
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--case", default="builtin:femto-mtp")
@@ -40,7 +40,7 @@ def main(argv=None) -> int:
     susp = dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z, k_pitch=t51.k_pitch,
                               c_pitch=t51.c_pitch, k_roll=t51.k_roll, c_roll=t51.c_roll)
     s = case.slider
-    body = SliderBody.from_box(s.length, s.width, s.thickness)
+    body = RigidSlider.from_box(s.length, s.width, s.thickness)
     for n in (int(x) for x in a.grids.split(",")):
         t0 = time.perf_counter()
         grid = make_grid(pb.slider, n, n, "graded")

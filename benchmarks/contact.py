@@ -191,10 +191,10 @@ def bench_rough(n, tol):
 
 def bench_tables():
     from tfc.contact.asperity import make_model
-    from tfc.contact.roughness import Material, equivalent_surface_from_materials, moments_from_summary
+    from tfc.contact.roughness import ContactMaterial, equivalent_surface_from_materials, moments_from_summary
     s = equivalent_surface_from_materials([moments_from_summary(0.643e-9, 7.147e-6, 8.849e12),
                                            moments_from_summary(1.066e-9, 8.431e-6, 5.683e12)],
-                                          Material(450e9, 0.21), Material(100e9, 0.20, 2.5e9))
+                                          ContactMaterial(450e9, 0.21), ContactMaterial(100e9, 0.20, 2.5e9))
     fh = np.random.default_rng(0).uniform(0.0, 8e-9, (1000, 1000))
     for name in ("gw", "ke"):
         m = make_model(name)

@@ -32,7 +32,7 @@ def build(n: int, target_gap: float):
     from tfc.config import load_case
     from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
     from tfc.dynamics.interface import InterfaceModel
-    from tfc.dynamics.slider_eom import SliderBody, Suspension
+    from tfc.dynamics.slider_eom import RigidSlider, Suspension
     from tfc.dynamics.tracks import synthetic_track
 
     case = load_case("builtin:femto-mtp")
@@ -60,7 +60,7 @@ def build(n: int, target_gap: float):
     track = synthetic_track(0.2e-9, 2e-3, 0.25e-6, kappa_min=10e3 / V, kappa_max=2e6 / V, exponent=1.0,
                             seed=1, speed=V)
     s = case.slider
-    cs = CoupledSlider(ab, SliderBody.from_box(s.length, s.width, s.thickness), susp, pb.suspension,
+    cs = CoupledSlider(ab, RigidSlider.from_box(s.length, s.width, s.thickness), susp, pb.suspension,
                        InterfaceModel.table_2_1(), protrusion=prot, track=track)
     cs.reference_from_static(res)
     return cs, res, amp

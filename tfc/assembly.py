@@ -191,7 +191,7 @@ def dynamics_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
     from .dynamics.config import build_track
     from .dynamics.coupled import CoupledSlider, dynamic_suspension
     from .dynamics.newmark import NewmarkParameters
-    from .dynamics.slider_eom import SliderBody
+    from .dynamics.slider_eom import RigidSlider
 
     base_dir = Path(base_dir)
     src = doc.get("case")
@@ -238,7 +238,7 @@ def dynamics_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
             res = ab.solve_attitude(pb.suspension, Attitude(res0.fh, res0.pitch, res0.roll), prot,
                                     res0.pressure, tol=pb.tolerance, max_iterations=pb.max_iterations)
     s = case.slider
-    body = SliderBody.from_box(s.length, s.width, s.thickness, setup.body.get("density"))
+    body = RigidSlider.from_box(s.length, s.width, s.thickness, setup.body.get("density"))
     over = {k: v for k, v in setup.body.items() if k != "density"}
     if over:
         from dataclasses import replace

@@ -16,7 +16,7 @@ from tfc.adhesion import (ADHESION_MODELS, CEBIDMT, IDMT, KEIDMT, Intermolecular
                           make_adhesion_model, net_adhesion_stress, sliding_direction, tabor_parameter)
 from tfc.adhesion.asperity_adhesion import _fh_values, _pi_law, hertz_exterior_gap, interaction_range, \
     noncontact_factor
-from tfc.contact.roughness import Material, equivalent_surface_from_materials, moments_from_summary
+from tfc.contact.roughness import ContactMaterial, equivalent_surface_from_materials, moments_from_summary
 from tfc.errors import ConfigError
 
 A_DLC = 1.80e-19        # spec §5.2 (DLC)
@@ -26,7 +26,7 @@ DG = 0.08               # Δγ ≈ 2γ, γ ≈ 0.04 J/m²
 def surface(disk=(1.066e-9, 8.431e-6, 5.683e12)):
     return equivalent_surface_from_materials([moments_from_summary(0.643e-9, 7.147e-6, 8.849e12),
                                               moments_from_summary(*disk)],
-                                             Material(450e9, 0.21), Material(100e9, 0.20, 2.5e9))
+                                             ContactMaterial(450e9, 0.21), ContactMaterial(100e9, 0.20, 2.5e9))
 
 
 def test_contact_distance_from_A_and_dgamma():

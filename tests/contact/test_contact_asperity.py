@@ -10,7 +10,7 @@ from scipy.special import erfc
 from tfc.contact.asperity import (CEB, CONTACT_MODELS, GW, KE, asperity_contact, asperity_pressure,
                                   asperity_pressure_derivative, build_table, make_model,
                                   segment_integral)
-from tfc.contact.roughness import Material, equivalent_surface_from_materials, moments_from_summary
+from tfc.contact.roughness import ContactMaterial, equivalent_surface_from_materials, moments_from_summary
 from tfc.errors import ConfigError, CrashError
 
 Q = lambda x: 0.5 * erfc(x / math.sqrt(2))
@@ -20,7 +20,7 @@ phi = lambda x: np.exp(-0.5 * x * x) / math.sqrt(2 * math.pi)
 def surface(disk=(1.486e-9, 3.765e-6, 7.071e12), H=2.5e9):
     return equivalent_surface_from_materials([moments_from_summary(0.643e-9, 7.147e-6, 8.849e12),
                                               moments_from_summary(*disk)],
-                                             Material(450e9, 0.21), Material(100e9, 0.20, H))
+                                             ContactMaterial(450e9, 0.21), ContactMaterial(100e9, 0.20, H))
 
 
 def test_registry_names():

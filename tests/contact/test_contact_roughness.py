@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from tfc.contact.roughness import (Material, SpectralMoments, combine_moments, equivalent_surface,
+from tfc.contact.roughness import (ContactMaterial, SpectralMoments, combine_moments, equivalent_surface,
                                    equivalent_surface_from_materials, hardness_factor, hertz_modulus,
                                    moments_from_summary, spectral_moments)
 from tfc.errors import ConfigError
@@ -70,7 +70,7 @@ def test_materials_psi_and_omega_c():
     assert E == pytest.approx(1 / ((1 - 0.21 ** 2) / 450e9 + (1 - 0.04) / 100e9))
     assert hardness_factor(0.2) == pytest.approx(0.536)
     s = equivalent_surface_from_materials([moments_from_summary(*SLIDER), moments_from_summary(*DISK1)],
-                                          Material(450e9, 0.21), Material(100e9, 0.20, 2.5e9))
+                                          ContactMaterial(450e9, 0.21), ContactMaterial(100e9, 0.20, 2.5e9))
     assert s.K == pytest.approx(0.536) and s.H == 2.5e9 and s.E == pytest.approx(E)
     assert s.omega_c / s.sigma_s == pytest.approx(s.psi ** -2, rel=1e-12)
     assert s.psi == pytest.approx(2 * E / (math.pi * 0.536 * 2.5e9) * math.sqrt(s.sigma_s / s.R), rel=1e-14)
@@ -78,7 +78,7 @@ def test_materials_psi_and_omega_c():
     assert keys <= set(s.summary())
     # glide on the disk's sigma (Appendix A.13 option)
     sd = equivalent_surface_from_materials([moments_from_summary(*SLIDER), moments_from_summary(*DISK1)],
-                                           Material(450e9, 0.21), Material(100e9, 0.20, 2.5e9), glide="disk")
+                                           ContactMaterial(450e9, 0.21), ContactMaterial(100e9, 0.20, 2.5e9), glide="disk")
     assert sd.glide_height == pytest.approx(3 * DISK1[0])
     # separation d = FH - y_s - t (spec §3.2) and the asperity reference
     assert s.separation(5e-9) == pytest.approx(5e-9 - s.y_s)

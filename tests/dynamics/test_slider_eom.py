@@ -6,7 +6,7 @@ import pytest
 from scipy.linalg import eigh
 
 from tfc.dynamics.newmark import NewmarkParameters, newmark_linear
-from tfc.dynamics.slider_eom import (ActuatorMotion, SliderBody, SliderEOM, Suspension,
+from tfc.dynamics.slider_eom import (ActuatorMotion, RigidSlider, SliderEOM, Suspension,
                                      generalized_from_abs_fields, generalized_from_point_forces,
                                      generalized_from_resultants, jacobian_about, modal_analysis,
                                      offtrack_downtrack, point_jacobian, disk_direction)
@@ -15,7 +15,7 @@ from tfc.geometry.grid import ABSGrid
 
 
 def test_box_inertia_reproduces_table_6_2():
-    b = SliderBody.pico()
+    b = RigidSlider.pico()
     assert b.mass == pytest.approx(1.59e-6, rel=1e-3)
     assert b.I_pitch == pytest.approx(2.19e-13, rel=5e-3)     # J = M(L² + T²)/12
 
@@ -32,7 +32,7 @@ def test_modal_1dof_hand_values():
 
 def _three_dof_system(alpha=2e3, beta=2e-8):
     """Femto slider on Table 5.1 springs with a dense symmetric air-bearing Jacobian."""
-    body = SliderBody.femto()
+    body = RigidSlider.femto()
     eom = SliderEOM(body, Suspension.table_5_1(c_z=0, c_pitch=0, c_roll=0), ndof=3)
     Jab = -np.array([[2.0e6, -150.0, 20.0], [-150.0, 0.09, 0.001], [20.0, 0.001, 0.05]])
     M, C0, K = eom.linearized(ab_jacobian=Jab)
@@ -90,7 +90,7 @@ def test_free_response_newmark_matches_modes(mode):
 
 
 def test_rotating_frame_terms_vanish_without_actuator_rotation():
-    body = SliderBody.femto()
+    body = RigidSlider.femto()
     rng = np.random.default_rng(0)
     q, qd = rng.normal(size=6) * 1e-6, rng.normal(size=6) * 1e-2
     eom0 = SliderEOM(body, Suspension.table_5_1(), ndof=6)
@@ -123,8 +123,8 @@ def test_frame_consistency_static_inplane_deflection(skew_deg):
     in-plane position with the load point at G (h_top = 0), deflects G by F/k along e_t: with
     isotropic in-plane springs the trailing-edge centre moves purely down-track (eq. 3 as a
     rotation), while the printed "+ +" rows would not."""
-    body = SliderBody.femto()
-    body = SliderBody(**{**body.__dict__, "h_top": 0.0})
+    body = RigidSlider.femto()
+    body = RigidSlider(**{**body.__dict__, "h_top": 0.0})
     k = 1.4e3
     eom = SliderEOM(body, Suspension.table_5_1(k_x=k, k_y=k), ndof=6)
     Jab = -np.diag([2e6, 0.09, 0.05])
@@ -145,7 +145,7 @@ def test_frame_consistency_static_inplane_deflection(skew_deg):
 
 
 def test_generalized_forces_fields_points_and_signs():
-    body = SliderBody.femto()
+    body = RigidSlider.femto()
     grid = ABSGrid.uniform(body.length, body.width, 41, 31)
     X, Y = np.meshgrid(grid.x, grid.y, indexing="ij")
     p = 1e5 * (1 + X / body.length) * (1 + 0.3 * Y / body.width)
@@ -165,7 +165,7 @@ def test_generalized_forces_fields_points_and_signs():
 
 def test_spacing_kinematics_and_jacobian_transport():
     # the spacing change at an ABS point is -u_z = z + θ (x_g - x) + φ (y_g - y)
-    body = SliderBody.femto()
+    body = RigidSlider.femto()
     x, y = 0.8e-3, 0.1e-3
     q = np.array([3e-9, 50e-6, -20e-6, 1e-7, 2e-7, 1e-5])
     u = point_jacobian([x - body.x_g, y - body.y_g, body.h_abs]) @ q
@@ -183,7 +183,7 @@ def test_spacing_kinematics_and_jacobian_transport():
 
 
 def test_three_dof_preload_offset_moment_and_suspension_matrix():
-    body = SliderBody.femto()
+    body = RigidSlider.femto()
     s = Suspension.table_5_1(offset_x=20e-6, offset_y=-10e-6, M_pitch0=-6.4e-6)
     eom = SliderEOM(body, s, ndof=3)
     # preload toward the disk at the load point: Q = -F0 (1, x_g - x_L, y_g - y_L) = F0(-1, ox, oy)
@@ -195,7 +195,7 @@ def test_three_dof_preload_offset_moment_and_suspension_matrix():
 def test_newmark_coupling_with_an_external_force_callback():
     """The plug-in path of the later air-bearing coupling: an external generalized force callback
     with only an approximate tangent (quasi-Newton) reproduces the exact linear solution."""
-    body = SliderBody.femto()
+    body = RigidSlider.femto()
     eom = SliderEOM(body, Suspension.table_5_1(), ndof=3)
     Jab = -np.array([[2.0e6, -150.0, 20.0], [-150.0, 0.09, 0.001], [20.0, 0.001, 0.05]])
     Dab = -np.diag([0.05, 1e-8, 5e-9])
@@ -223,7 +223,7 @@ def test_rotating_frame_free_body_moves_straight_in_the_inertial_frame(a_s):
     """With no springs and no forces, G seen from the rotating suspension frame must trace a
     straight line at constant speed once mapped back to the inertial frame: this fixes the signs of
     the Coriolis, centrifugal and Euler terms together (A.8 a). Newmark error O(h²)."""
-    body = SliderBody.femto()
+    body = RigidSlider.femto()
     w0, r = 40.0, 0.03
     eom = SliderEOM(body, Suspension(F0=0.0), ndof=6, motion=ActuatorMotion(omega_s=w0, a_s=a_s, r=r))
     v_rel = np.array([0.2, -0.1])

@@ -14,7 +14,7 @@ from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.newmark import NewmarkParameters
-from tfc.dynamics.slider_eom import SliderBody, Suspension
+from tfc.dynamics.slider_eom import RigidSlider, Suspension
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +27,7 @@ def mtp_static(mtp_case):
 
 
 def _slider(pb, ab, res, body=None, newmark=None, **springs):
-    body = body or SliderBody.femto()
+    body = body or RigidSlider.femto()
     cs = CoupledSlider(ab, body, dynamic_suspension(pb.suspension, **springs), pb.suspension, None,
                        newmark=newmark)
     cs.reference_from_static(res)
@@ -91,7 +91,7 @@ def _free_response(cs, mode, periods=5, per_period=100, modes=None, amplitude=0.
 
 
 def _scaled(factor):
-    b = SliderBody.femto()
+    b = RigidSlider.femto()
     return replace(b, mass=b.mass * factor, I_pitch=b.I_pitch * factor, I_roll=b.I_roll * factor,
                    I_yaw=b.I_yaw * factor)
 
@@ -175,7 +175,7 @@ def test_six_dof_film_modes_keep_the_air_bearing_modes(mtp_static):
     three = _slider(pb, ab, res, **springs).film_modes()
 
     def six(**extra):
-        cs6 = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension, **springs, **extra),
+        cs6 = CoupledSlider(ab, RigidSlider.femto(), dynamic_suspension(pb.suspension, **springs, **extra),
                             pb.suspension, None, ndof=6)
         cs6.reference_from_static(res)
         return cs6.film_modes()
@@ -221,7 +221,7 @@ def test_the_tangent_changes_the_iteration_not_the_solution(mtp_static):
     pb, ab, res = mtp_static
     runs = {}
     for tangent in ("film", "static"):
-        cs = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension), pb.suspension, None,
+        cs = CoupledSlider(ab, RigidSlider.femto(), dynamic_suspension(pb.suspension), pb.suspension, None,
                            tangent=tangent)
         cs.reference_from_static(res)
         runs[tangent] = cs.run(3e-6, 1e-7, perturbation=np.array([0.3e-9, 2e-6, 0.0]))

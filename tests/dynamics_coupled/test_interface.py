@@ -17,7 +17,7 @@ from tfc.contact.asperity import asperity_pressure
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.interface import InterfaceModel, InterfaceSolver
 from tfc.dynamics.newmark import NewmarkParameters
-from tfc.dynamics.slider_eom import SliderBody, Suspension
+from tfc.dynamics.slider_eom import RigidSlider, Suspension
 from tfc.geometry.grid import ABSGrid
 
 COND = OperatingConditions(omega=1047.2, radius=0.0229, skew=math.radians(6.65))
@@ -86,7 +86,7 @@ def test_coupled_run_into_partial_contact_balances_forces(mtp_case):
     g = 0.6
     nm = NewmarkParameters(beta=(g + 0.5) ** 2 / 4, gamma=g, solver="quasi-newton", rtol=1e-12,
                            atol=[1e-14, 1e-11, 1e-11], max_iter=12, max_halvings=6)
-    cs = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z),
+    cs = CoupledSlider(ab, RigidSlider.femto(), dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z),
                        pb.suspension, model, protrusion=prot, newmark=nm)
     cs.reference_from_static(res_p)
     h_min = float(ab.spacing(Attitude(res_p.fh, res_p.pitch, res_p.roll), prot).min())

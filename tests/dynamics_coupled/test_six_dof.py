@@ -12,7 +12,7 @@ from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.interface import InterfaceModel, TABLE_2_1_MATERIALS
 from tfc.dynamics.newmark import NewmarkParameters
-from tfc.dynamics.slider_eom import SliderBody, offtrack_downtrack
+from tfc.dynamics.slider_eom import RigidSlider, offtrack_downtrack
 
 
 def test_in_plane_static_deflection_by_air_shear(mtp_case):
@@ -20,7 +20,7 @@ def test_in_plane_static_deflection_by_air_shear(mtp_case):
     grid = make_grid(pb.slider, 21, 21, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial)
-    body = SliderBody.femto()
+    body = RigidSlider.femto()
     k, ky = 1.3e5, 1.0
     c = math.sqrt(k * body.mass)                       # ζ = 0.5 in-plane
     susp = dynamic_suspension(pb.suspension, k_x=k, k_y=k, c_x=c, c_y=c, k_yaw=ky,

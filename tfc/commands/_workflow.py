@@ -26,7 +26,6 @@ def run_workflow_command(args: argparse.Namespace, kind: str, printer=None) -> i
     """Load WF.toml (or CML files), apply ``--set``, run, print (``printer(result)`` or the
     headline's scalars; one JSON object with ``--json``)."""
     from ..workflows import apply_overrides, load_workflow, run_workflow
-    from ..workflows.builtin import WORKFLOWS  # noqa: F401  (registers every runner)
 
     rail = getattr(args, "rail", None)
     run = getattr(args, "run", None)

@@ -51,7 +51,6 @@ def parse_free(items: list[str]) -> dict[str, list[float]]:
 
 def run(args: argparse.Namespace) -> int:
     from ..workflows import apply_overrides, load_workflow, run_workflow
-    from ..workflows.builtin import WORKFLOWS  # noqa: F401  (registers every runner)
 
     if args.workflow:
         doc, base = load_workflow(args.workflow)

@@ -12,13 +12,13 @@ from .asperity import (CONTACT_MODELS, AsperityContact, AsperityModel, asperity_
                        asperity_pressure_derivative, make_model)
 from .elastic import ElasticContactResult, elastic_contact, elastic_contact_nonuniform
 from .influence import FFTOperator, influence_matrix, love_c, symmetrized
-from .roughness import (Material, SpectralMoments, SurfaceParameters, combine_moments, equivalent_surface,
+from .roughness import (ContactMaterial, SpectralMoments, SurfaceParameters, combine_moments, equivalent_surface,
                         equivalent_surface_from_materials, hardness_factor, hertz_modulus,
                         moments_from_summary, spectral_moments)
 
 __all__ = ["CONTACT_MODELS", "AsperityContact", "AsperityModel", "asperity_contact", "asperity_pressure",
            "asperity_pressure_derivative", "make_model", "ElasticContactResult", "elastic_contact",
            "elastic_contact_nonuniform", "FFTOperator", "influence_matrix", "love_c", "symmetrized",
-           "Material", "SpectralMoments", "SurfaceParameters", "combine_moments", "equivalent_surface",
+           "ContactMaterial", "SpectralMoments", "SurfaceParameters", "combine_moments", "equivalent_surface",
            "equivalent_surface_from_materials", "hardness_factor", "hertz_modulus", "moments_from_summary",
            "spectral_moments"]

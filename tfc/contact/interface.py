@@ -43,7 +43,7 @@ from typing import Any, Mapping
 
 from tfc.errors import ConfigError, Problem
 
-from .roughness import Material, SurfaceParameters, equivalent_surface, equivalent_surface_from_materials, \
+from .roughness import ContactMaterial, SurfaceParameters, equivalent_surface, equivalent_surface_from_materials, \
     moments_from_summary
 
 _SLIDER = {"name": "slider", "sigma_nm": 0.643, "radius_um": 7.147, "density_per_um2": 8.849}
@@ -254,8 +254,8 @@ class InterfaceParameters:
         else:
             Es, nus, Ed, nud = mats
             surface = equivalent_surface_from_materials(
-                moments, Material(Es * 1e9, nus, H * 1e9 if softer == "slider" else None),
-                Material(Ed * 1e9, nud, H * 1e9), softer=softer, glide=glide, glide_factor=gf,
+                moments, ContactMaterial(Es * 1e9, nus, H * 1e9 if softer == "slider" else None),
+                ContactMaterial(Ed * 1e9, nud, H * 1e9), softer=softer, glide=glide, glide_factor=gf,
                 lube_thickness=lube * 1e-9, hardness=H * 1e9, path=path)
         contact_options = {"u_max": umax, "below_zero": below}
         if cm == "ceb":

@@ -148,7 +148,7 @@ def hardness_factor(nu: float) -> float:
 
 
 @dataclass(frozen=True)
-class Material:
+class ContactMaterial:
     """An isotropic material: Young's modulus ``E`` (Pa), Poisson ratio ``nu``, hardness ``H`` (Pa or None)."""
 
     E: float
@@ -291,7 +291,7 @@ def equivalent_surface(moments: SpectralMoments | list, E: float, H: float, nu_s
                              lube_thickness=lube_thickness)
 
 
-def equivalent_surface_from_materials(surfaces: list[SpectralMoments], slider: Material, disk: Material,
+def equivalent_surface_from_materials(surfaces: list[SpectralMoments], slider: ContactMaterial, disk: ContactMaterial,
                                       *, softer: str = "auto", glide: str = "combined",
                                       glide_factor: float = 3.0, lube_thickness: float = 0.0,
                                       hardness: float | None = None,

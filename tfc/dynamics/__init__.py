@@ -5,7 +5,7 @@ See docs/dynamics.md for the frame definitions, the derivations and the algorith
 """
 from .film_modes import FilmModalResult, film_modal_analysis
 from .newmark import NewmarkIntegrator, NewmarkParameters, NewmarkResult, StepInfo, newmark_linear
-from .slider_eom import (ActuatorMotion, ModalResult, SliderBody, SliderEOM, Suspension, disk_direction,
+from .slider_eom import (ActuatorMotion, ModalResult, RigidSlider, SliderEOM, Suspension, disk_direction,
                          forced_response_1dof, generalized_from_abs_fields,
                          generalized_from_point_forces, generalized_from_resultants,
                          jacobian_about, modal_analysis, offtrack_downtrack, point_jacobian)
@@ -19,7 +19,7 @@ from .two_dof import (APPROACH, CONTACT, ContactCharacteristic, DiskExcitation, 
 __all__ = [
     "FilmModalResult", "film_modal_analysis",
     "NewmarkIntegrator", "NewmarkParameters", "NewmarkResult", "StepInfo", "newmark_linear",
-    "ActuatorMotion", "disk_direction", "ModalResult", "SliderBody", "SliderEOM", "Suspension",
+    "ActuatorMotion", "disk_direction", "ModalResult", "RigidSlider", "SliderEOM", "Suspension",
     "forced_response_1dof", "generalized_from_abs_fields", "generalized_from_point_forces",
     "generalized_from_resultants", "jacobian_about", "modal_analysis", "offtrack_downtrack",
     "point_jacobian", "Spectrum", "series_statistics", "welch_spectrum", "BurnishResult",

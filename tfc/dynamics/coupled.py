@@ -48,7 +48,7 @@ from ..units import G_STANDARD
 from .film_modes import FilmModalResult, film_modal_analysis
 from .interface import InterfaceForces, InterfaceModel, InterfaceSolver
 from .newmark import NewmarkIntegrator, NewmarkParameters, _StepFailed
-from .slider_eom import (SliderBody, SliderEOM, Suspension, generalized_from_abs_fields, modal_analysis,
+from .slider_eom import (RigidSlider, SliderEOM, Suspension, generalized_from_abs_fields, modal_analysis,
                          offtrack_downtrack)
 from .tracks import TrackProfile, track_height_on_grid
 from ..threads import blas_limited
@@ -152,7 +152,7 @@ class CoupledSlider:
     ----------
     airbearing : StaticAirBearing
         Grid, geometry, slip model and operating conditions (the transient solver reuses them).
-    body : SliderBody
+    body : RigidSlider
         Mass, inertias, mass centre and heights (G is assumed at ``body.x_g, body.y_g``).
     suspension : Suspension
         Dynamic springs/dampers; its ``F0``, ``offset_x/y`` must match ``static_suspension``
@@ -185,7 +185,7 @@ class CoupledSlider:
         quasi-Newton iteration converges as fast with it and the sensitivity costs ~15 % of a step).
     """
 
-    def __init__(self, airbearing: StaticAirBearing, body: SliderBody, suspension: Suspension,
+    def __init__(self, airbearing: StaticAirBearing, body: RigidSlider, suspension: Suspension,
                  static_suspension: SuspensionLoad, interface: InterfaceModel | None = None, *,
                  ndof: int = 3, protrusion: np.ndarray | None = None, track: TrackProfile | None = None,
                  track_mode: str = "moving", xi0: float = 0.0, reynolds: dict | None = None,

@@ -78,7 +78,7 @@ ALTIC_DENSITY = 4240.0  # kg/m³: Table 6.2's pico mass 1.59 mg / (1.25 × 1.00 
 # parameters
 # ---------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class SliderBody:
+class RigidSlider:
     """Rigid slider: ``mass`` (kg), principal inertias ``I_pitch`` (about y), ``I_roll`` (about x),
     ``I_yaw`` (about z) in kg m², mass centre ``x_g, y_g`` in ABS coordinates (m), and the
     distances ``h_abs`` (G to the ABS plane) and ``h_top`` (G to the upper surface), m."""
@@ -96,7 +96,7 @@ class SliderBody:
 
     @classmethod
     def from_box(cls, length: float, width: float, thickness: float,
-                 density: float = ALTIC_DENSITY) -> "SliderBody":
+                 density: float = ALTIC_DENSITY) -> "RigidSlider":
         """Homogeneous box (spec §9.2: from the dimensions and the AlTiC density):
         :math:`m = \\rho LWT`, :math:`I_\\theta = m(L^2+T^2)/12`, :math:`I_\\varphi = m(W^2+T^2)/12`,
         :math:`I_\\beta = m(L^2+W^2)/12`, G at the centre."""
@@ -109,12 +109,12 @@ class SliderBody:
                    0.5 * thickness, 0.5 * thickness, length, width)
 
     @classmethod
-    def femto(cls) -> "SliderBody":
+    def femto(cls) -> "RigidSlider":
         """0.85 × 0.70 × 0.23 mm femto slider (spec §12.4, §13)."""
         return cls.from_box(0.85e-3, 0.70e-3, 0.23e-3)
 
     @classmethod
-    def pico(cls) -> "SliderBody":
+    def pico(cls) -> "RigidSlider":
         """1.25 × 1.00 × 0.30 mm pico slider (spec §12.6, §13); M = 1.59 mg, J = 2.19e-13 kg m²."""
         return cls.from_box(1.25e-3, 1.00e-3, 0.30e-3)
 
@@ -233,7 +233,7 @@ def generalized_from_point_forces(rho, forces, ndof: int = 6) -> np.ndarray:
     return np.einsum("kij,ki->j", J, F)[:ndof]
 
 
-def generalized_from_abs_fields(grid, body: SliderBody, pressure, shear_x=None, shear_y=None,
+def generalized_from_abs_fields(grid, body: RigidSlider, pressure, shear_x=None, shear_y=None,
                                 ndof: int = 6) -> np.ndarray:
     """Generalized force of ABS surface tractions on an ABS grid (node fields ``(nx, ny)``).
 
@@ -258,7 +258,7 @@ def generalized_from_abs_fields(grid, body: SliderBody, pressure, shear_x=None, 
     return Q[:ndof]
 
 
-def generalized_from_resultants(body: SliderBody, fz: float, m_pitch: float, m_roll: float,
+def generalized_from_resultants(body: RigidSlider, fz: float, m_pitch: float, m_roll: float,
                                 fx: float = 0.0, fy: float = 0.0, m_yaw: float = 0.0,
                                 ndof: int = 6) -> np.ndarray:
     """Generalized force of air-bearing/contact resultants about the mass centre.
@@ -297,7 +297,7 @@ class SliderEOM:
     :func:`generalized_from_abs_fields`; :meth:`integrator` wraps everything for Newmark-β.
     """
 
-    body: SliderBody
+    body: RigidSlider
     suspension: Suspension
     ndof: int = 3
     motion: ActuatorMotion = field(default_factory=ActuatorMotion)

@@ -12,8 +12,8 @@ missing. The sweep's own run record holds a table (CSV, netCDF-3, JSON) and comp
 """
 from .core import SweepResult, run_sweep
 from .engines import ENGINES, make_engine
-from .spec import Axis, Case, Dimension, SweepSpec, load_sweep
+from .spec import Axis, Dimension, SweepPoint, SweepSpec, load_sweep
 from .table import read_netcdf
 
-__all__ = ["ENGINES", "Axis", "Case", "Dimension", "SweepResult", "SweepSpec", "load_sweep",
+__all__ = ["ENGINES", "Axis", "Dimension", "SweepPoint", "SweepResult", "SweepSpec", "load_sweep",
            "make_engine", "read_netcdf", "run_sweep"]

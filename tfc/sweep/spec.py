@@ -79,7 +79,7 @@ class Dimension:
 
 
 @dataclass
-class Case:
+class SweepPoint:
     """One point of a sweep: its id, index per dimension, the overrides and the resolved document."""
 
     case_id: str
@@ -134,11 +134,11 @@ class SweepSpec:
         """Hash of the sweep and of the content of every file it references."""
         return content_hash(self.resolved(), self.base_dir)[0]
 
-    def cases(self) -> list[Case]:
+    def cases(self) -> list[SweepPoint]:
         """Expand the product into cases (last dimension fastest), ids ``c0000``, ``c0001``, ..."""
         ranges = [range(len(d)) for d in self.dimensions]
         width = max(4, len(str(self.n_cases - 1)))
-        out: list[Case] = []
+        out: list[SweepPoint] = []
         for n, index in enumerate(itertools.product(*ranges)):
             values: dict[str, Any] = {}
             for d, i in zip(self.dimensions, index):
@@ -147,7 +147,7 @@ class SweepSpec:
             doc = apply_overrides(self.base, values)
             # the content of referenced files (case TOML, rail.dat, ...) is part of the key, so an
             # edited input is recomputed instead of served from the cache
-            out.append(Case(f"c{n:0{width}d}", tuple(index), values, doc, content_hash(doc, self.base_dir)[0]))
+            out.append(SweepPoint(f"c{n:0{width}d}", tuple(index), values, doc, content_hash(doc, self.base_dir)[0]))
         return out
 
 
@@ -580,6 +580,6 @@ def value_text(v: Any) -> Any:
     return json.dumps(v, sort_keys=True, separators=(",", ":"), default=str)
 
 
-__all__ = ["Axis", "Case", "Dimension", "SweepSpec", "load_sweep", "import_plugins",
+__all__ = ["Axis", "Dimension", "SweepPoint", "SweepSpec", "load_sweep", "import_plugins",
            "load_builtin_workflows",
            "resolve_import", "value_text"]

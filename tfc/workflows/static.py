@@ -42,6 +42,13 @@ PROTOCOL = Section("static", "Static flying attitude (spec §6.6): changes of th
 ))
 
 
+def check_protocol(disp: Mapping[str, Any]) -> None:
+    """The rules between the keys of a validated ``[static]`` table."""
+    roots = disp["roots_nm"]
+    if roots is not None and not (len(roots) == 2 and roots[0] < roots[1]):
+        raise ConfigError([Problem("static.roots_nm", "expected [LO, HI] with 0 < LO < HI (nm)", roots)])
+
+
 def static_setup(doc: Mapping[str, Any], base_dir: Path):
     """``(case, problem, config, roots)`` of a static workflow document, every rule checked
     (``roots``: the h_TEC values of the root scan, m, or ``None``)."""
@@ -51,9 +58,8 @@ def static_setup(doc: Mapping[str, Any], base_dir: Path):
     from ..resources import check_grid_memory
 
     disp, _ = validate_table(PROTOCOL, doc.get("static", {}) or {})
+    check_protocol(disp)
     roots = disp["roots_nm"]
-    if roots is not None and not (len(roots) == 2 and roots[0] < roots[1]):
-        raise ConfigError([Problem("static.roots_nm", "expected [LO, HI] with 0 < LO < HI (nm)", roots)])
     case = workflow_case(doc, base_dir)
     pb = static_problem(case)
     changes = {k: disp[k] for k in ("grid_kind", "slip_model", "face_model") if disp[k] is not None}

@@ -64,9 +64,16 @@ PROTOCOL = Section("thermal", "FE slider body at a heater power (spec §7.8, §7
 
 def thermal_protocol(doc: Mapping[str, Any]) -> dict[str, Any]:
     """The checked ``[thermal]`` table of a document (display values); raises :class:`ConfigError`."""
+    disp, _ = validate_table(PROTOCOL, doc.get("thermal", {}) or {})
+    check_protocol(disp)
+    return disp
+
+
+def check_protocol(disp: Mapping[str, Any]) -> None:
+    """The rules between the keys of a validated ``[thermal]`` table (one drive, one film
+    coefficient, an output grid that fits in memory)."""
     from ..resources import check_grid_memory
 
-    disp, _ = validate_table(PROTOCOL, doc.get("thermal", {}) or {})
     problems = []
     if (disp["power_mW"] is None) == (disp["voltage_V"] is None):
         problems.append(Problem("thermal.power_mW", "give exactly one of power_mW and voltage_V",
@@ -76,7 +83,6 @@ def thermal_protocol(doc: Mapping[str, Any]) -> dict[str, Any]:
     if problems:
         raise ConfigError(problems)
     check_grid_memory(disp["grid_nx"], disp["grid_ny"], "thermal.grid_nx/grid_ny")
-    return disp
 
 
 def read_htc_file(path: str | Path, length: float, width: float):

@@ -42,6 +42,8 @@ def validate_protocol(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dic
         if not isinstance(table, Mapping):
             raise ConfigError([Problem(table_name, "must be a table", table)])
         disp, _ = validate_table(mod.PROTOCOL, {k: v for k, v in table.items() if k not in own})
+        if hasattr(mod, "check_protocol"):  # rules between the table's keys
+            mod.check_protocol(disp)
         if kind == "compare-heat-models":
             mod.parse_models(table.get("models"))
         return disp
@@ -59,7 +61,6 @@ def validate_workflow(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dic
     raises :class:`ConfigError` with every problem found.
     """
     from .base import check_workflow_doc
-    from .builtin import WORKFLOWS  # noqa: F401  (registers every kind)
 
     check_workflow_doc(doc)
     kind = doc["workflow"]
