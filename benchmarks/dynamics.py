@@ -26,16 +26,17 @@ import numpy as np
 
 def build(n: int, target_gap: float):
     from tfc.airbearing.conditions import Attitude
-    from tfc.airbearing.setup import make_grid, static_problem_from_case
+    from tfc.airbearing.setup import make_grid
+    from tfc.assembly import static_problem
     from tfc.airbearing.steady import StaticAirBearing
     from tfc.config import load_case
     from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
     from tfc.dynamics.interface import InterfaceModel
-    from tfc.dynamics.slider_eom import SliderBody, Suspension
+    from tfc.dynamics.slider_eom import RigidSlider, Suspension
     from tfc.dynamics.tracks import synthetic_track
 
     case = load_case("builtin:femto-mtp")
-    pb = static_problem_from_case(case)
+    pb = static_problem(case)
     grid = make_grid(pb.slider, n, n, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial)
@@ -59,7 +60,7 @@ def build(n: int, target_gap: float):
     track = synthetic_track(0.2e-9, 2e-3, 0.25e-6, kappa_min=10e3 / V, kappa_max=2e6 / V, exponent=1.0,
                             seed=1, speed=V)
     s = case.slider
-    cs = CoupledSlider(ab, SliderBody.from_box(s.length, s.width, s.thickness), susp, pb.suspension,
+    cs = CoupledSlider(ab, RigidSlider.from_box(s.length, s.width, s.thickness), susp, pb.suspension,
                        InterfaceModel.table_2_1(), protrusion=prot, track=track)
     cs.reference_from_static(res)
     return cs, res, amp

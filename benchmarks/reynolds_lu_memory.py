@@ -36,9 +36,10 @@ def one(n: int, ordering: str | None) -> dict:
     import scipy.sparse.linalg as spla
 
     from tfc.airbearing.reynolds import factorize
-    from tfc.airbearing.setup import make_air_bearing, make_grid, static_problem_from_cml
+    from tfc.airbearing.setup import make_air_bearing, make_grid
+    from tfc.assembly import cml_static_problem
 
-    pb = static_problem_from_cml(REF / "rail.dat", REF / "run.dat")
+    pb = cml_static_problem(REF / "rail.dat", REF / "run.dat")
     ab = make_air_bearing(pb, make_grid(pb.slider, n, n, "graded"))
     hf = ab.face_spacing(pb.initial)
     if ab.face_model == "series":

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from tfc.airbearing.conditions import Attitude
-from tfc.airbearing.setup import solve_static, static_problem_from_case
+from tfc.airbearing.setup import solve_static
 from tfc.airbearing.shear import gradient_matrix
+from tfc.assembly import static_problem
 from tfc.config import load_case
 
 
@@ -15,7 +16,7 @@ def _problem(**changes):
     case = load_case("builtin:femto-tfc", overrides={"solver.grid_nx": 33, "solver.grid_ny": 33,
                                                      "suspension.pitch_torque_uNm": 0.3,
                                                      "suspension.offset_x_mm": 0.02})
-    return dataclasses.replace(static_problem_from_case(case), **changes)
+    return dataclasses.replace(static_problem(case), **changes)
 
 
 def test_balance_includes_shear_moment_about_pivot_by_default():

@@ -9,16 +9,17 @@ import numpy as np
 import pytest
 from scipy.optimize import least_squares
 
-from tfc.airbearing.setup import make_grid, static_problem_from_case
+from tfc.airbearing.setup import make_grid
+from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.newmark import NewmarkParameters
-from tfc.dynamics.slider_eom import SliderBody, Suspension
+from tfc.dynamics.slider_eom import RigidSlider, Suspension
 
 
 @pytest.fixture(scope="module")
 def mtp_static(mtp_case):
-    pb = static_problem_from_case(mtp_case)
+    pb = static_problem(mtp_case)
     grid = make_grid(pb.slider, 25, 25, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial, tol=1e-8)
@@ -26,7 +27,7 @@ def mtp_static(mtp_case):
 
 
 def _slider(pb, ab, res, body=None, newmark=None, **springs):
-    body = body or SliderBody.femto()
+    body = body or RigidSlider.femto()
     cs = CoupledSlider(ab, body, dynamic_suspension(pb.suspension, **springs), pb.suspension, None,
                        newmark=newmark)
     cs.reference_from_static(res)
@@ -114,7 +115,7 @@ def _free_response(cs, mode, periods=5, per_period=100, modes=None, amplitude=0.
 
 
 def _scaled(factor):
-    b = SliderBody.femto()
+    b = RigidSlider.femto()
     return replace(b, mass=b.mass * factor, I_pitch=b.I_pitch * factor, I_roll=b.I_roll * factor,
                    I_yaw=b.I_yaw * factor)
 
@@ -201,7 +202,7 @@ def test_six_dof_film_modes_keep_the_air_bearing_modes(mtp_static):
     three = _slider(pb, ab, res, **springs).film_modes()
 
     def six(**extra):
-        cs6 = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension, **springs, **extra),
+        cs6 = CoupledSlider(ab, RigidSlider.femto(), dynamic_suspension(pb.suspension, **springs, **extra),
                             pb.suspension, None, ndof=6)
         cs6.reference_from_static(res)
         return cs6.film_modes()
@@ -249,7 +250,7 @@ def test_the_tangent_changes_the_iteration_not_the_solution(mtp_static):
     pb, ab, res = mtp_static
     runs = {}
     for tangent in ("film", "static"):
-        cs = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension), pb.suspension, None,
+        cs = CoupledSlider(ab, RigidSlider.femto(), dynamic_suspension(pb.suspension), pb.suspension, None,
                            tangent=tangent)
         cs.reference_from_static(res)
         runs[tangent] = cs.run(3e-6, 1e-7, perturbation=np.array([0.3e-9, 2e-6, 0.0]))

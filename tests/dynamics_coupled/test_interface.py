@@ -10,13 +10,14 @@ import pytest
 
 from tfc.adhesion.intermolecular import IntermolecularAdhesion
 from tfc.airbearing.conditions import Attitude, OperatingConditions
-from tfc.airbearing.setup import make_grid, static_problem_from_case
+from tfc.airbearing.setup import make_grid
+from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.contact.asperity import asperity_pressure
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.interface import InterfaceModel, InterfaceSolver
 from tfc.dynamics.newmark import NewmarkParameters
-from tfc.dynamics.slider_eom import SliderBody, Suspension
+from tfc.dynamics.slider_eom import RigidSlider, Suspension
 from tfc.geometry.grid import ABSGrid
 
 COND = OperatingConditions(omega=1047.2, radius=0.0229, skew=math.radians(6.65))
@@ -70,7 +71,7 @@ def test_coupled_run_into_partial_contact_balances_forces(mtp_case):
     """Started with a 0.5 nm overlap below its flying attitude with a frozen protrusion, the
     slider is in contact (elastic + asperity contact, adhesion, friction, shear), bounces off and
     settles; at rest the air, contact and adhesion forces balance the preload."""
-    pb = static_problem_from_case(mtp_case)
+    pb = static_problem(mtp_case)
     grid = make_grid(pb.slider, 25, 25, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial)
@@ -85,7 +86,7 @@ def test_coupled_run_into_partial_contact_balances_forces(mtp_case):
     g = 0.6
     nm = NewmarkParameters(beta=(g + 0.5) ** 2 / 4, gamma=g, solver="quasi-newton", rtol=1e-12,
                            atol=[1e-14, 1e-11, 1e-11], max_iter=12, max_halvings=6)
-    cs = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z),
+    cs = CoupledSlider(ab, RigidSlider.femto(), dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z),
                        pb.suspension, model, protrusion=prot, newmark=nm)
     cs.reference_from_static(res_p)
     h_min = float(ab.spacing(Attitude(res_p.fh, res_p.pitch, res_p.roll), prot).min())

@@ -6,20 +6,21 @@ import math
 
 import numpy as np
 
-from tfc.airbearing.setup import make_grid, static_problem_from_case
+from tfc.airbearing.setup import make_grid
+from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.interface import InterfaceModel, TABLE_2_1_MATERIALS
 from tfc.dynamics.newmark import NewmarkParameters
-from tfc.dynamics.slider_eom import SliderBody, offtrack_downtrack
+from tfc.dynamics.slider_eom import RigidSlider, offtrack_downtrack
 
 
 def test_in_plane_static_deflection_by_air_shear(mtp_case):
-    pb = static_problem_from_case(mtp_case)
+    pb = static_problem(mtp_case)
     grid = make_grid(pb.slider, 21, 21, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial)
-    body = SliderBody.femto()
+    body = RigidSlider.femto()
     k, ky = 1.3e5, 1.0
     c = math.sqrt(k * body.mass)                       # ζ = 0.5 in-plane
     susp = dynamic_suspension(pb.suspension, k_x=k, k_y=k, c_x=c, c_y=c, k_yaw=ky,
