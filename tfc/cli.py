@@ -28,6 +28,7 @@ COMMANDS = [
     "tfc.commands.two_dof",
     "tfc.commands.dynamics",
     "tfc.commands.touchdown",
+    "tfc.commands.dynamic_touchdown",
     "tfc.commands.compare_heat_models",
     "tfc.commands.ambient_sweep",
     "tfc.commands.export_protrusion",

@@ -51,6 +51,7 @@ UNITS: dict[str, tuple[float, float, str]] = {
     "rpm": (2.0 * math.pi / 60.0, 0.0, "rad/s"),
     "m_s": (1.0, 0.0, "m/s"),
     "s": (1.0, 0.0, "s"),
+    "ms": (1e-3, 0.0, "s"),
     "us": (1e-6, 0.0, "s"),
     "Hz": (1.0, 0.0, "Hz"),
     "kHz": (1e3, 0.0, "Hz"),

@@ -14,6 +14,7 @@ WORKFLOW_MODULES = [
     "tfc.workflows.fit_body",
     "tfc.commands.two_dof",
     "tfc.commands.dynamics",
+    "tfc.workflows.dynamic_touchdown",
 ]
 
 for _m in WORKFLOW_MODULES:

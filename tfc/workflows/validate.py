@@ -23,9 +23,10 @@ _PROTOCOL_SECTIONS: dict[str, tuple[str, tuple[str, ...]]] = {
     "compare-heat-models": ("tfc.workflows.compare_heat_models", ("models",)),
 }
 # built-in kinds that run on a case (plugin workflows validate their own documents)
-_CASE_KINDS = {"static", "touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models", "dynamics"}
+_CASE_KINDS = {"static", "touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models", "dynamics",
+               "dynamic-touchdown"}
 # kinds that solve the FE body (their case's [body] is built)
-_BODY_KINDS = {"touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models"}
+_BODY_KINDS = {"touchdown", "export-protrusion", "ambient-sweep", "compare-heat-models", "dynamic-touchdown"}
 
 
 def validate_protocol(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dict[str, Any]:
@@ -43,6 +44,10 @@ def validate_protocol(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dic
         if kind == "compare-heat-models":
             mod.parse_models(table.get("models"))
         return disp
+    if kind == "dynamic-touchdown":   # the protocol with its nested [dynamics] table, track and interface
+        from .dynamic_touchdown import validate_protocol_table
+
+        return validate_protocol_table(doc, base_dir)
     if kind == "two-dof":
         from ..dynamics.config import parse_two_dof_table
 

@@ -1,0 +1,567 @@
+"""Dynamic touch-down workflow: a heater-power sweep of partial-contact dynamics on the coupled
+protrusion (spec §8.1–§8.4, §9; docs/dynamic_touchdown.md).
+
+For each heater power P of ``powers_mW``
+
+1. the coupled TFC equilibrium (protrusion, attitude, ABS temperature) is reached by power
+   continuation (:class:`tfc.coupling.continuation.PowerPath`) on the air-bearing grid of the
+   dynamics; the same sweep gives the **static touch-down power** of the case
+   (:func:`tfc.workflows.touchdown.run_touchdown`, criterion ``static_criterion``);
+2. the protrusion of that equilibrium is frozen on the ABS (spec §8.3) and the partial-contact
+   dynamics (:class:`tfc.dynamics.coupled.CoupledSlider`, run through the ``dynamics`` workflow)
+   flies over the moving disk track (synthetic spectra or a measured profile,
+   ``[dynamic_touchdown.dynamics.disk]``) for ``settle_time_ms + sim_time_ms``; the first
+   ``settle_time_ms`` are excluded from every statistic;
+3. the per-power observables (:func:`power_observables`) are computed from the time histories.
+
+The powers' dynamic runs are independent and go through the sweep engines (``engine =
+"serial" | "process" | "dask"``, :mod:`tfc.sweep.engines`); each writes its own ``dynamics`` run
+record below ``<run>/powers/``.
+
+Dynamic touch-down rule (:func:`rise_power`, the experimenters' "rise above the flying
+baseline"): for an observable :math:`y(P)` the baseline is the largest value over the
+``baseline_powers`` lowest powers, :math:`y_b`; the threshold is
+
+.. math:: y_{th} = \\mathrm{rise\\_factor}\\cdot y_b + y_{floor},
+
+and the dynamic touch-down power is the first power above the baseline powers at which
+:math:`y > y_{th}`, refined by linear interpolation of :math:`y` between it and the power below.
+Observables: the 3σ modulation of the transducer spacing (``fh-modulation``, floor
+``modulation_floor_nm``), the air-bearing-band energy of the slider velocity at the transducer
+(``ae``, floor ``ae_floor_dB`` above the baseline in dB), the mean contact force (``contact``,
+floor ``contact_fraction`` × preload, the static contact-onset threshold). ``detect_by`` picks
+the one reported as *the* dynamic touch-down power (default ``contact``; ``first``: the smallest
+of the three).
+"""
+from __future__ import annotations
+
+import json
+import logging
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from ..config.loader import SectionValues, validate_table
+from ..config.schema import Field as F, Section
+from ..errors import ConfigError, Problem
+from .base import WORKFLOWS, WorkflowResult
+
+log = logging.getLogger(__name__)
+
+NAME = "dynamic-touchdown"
+TABLE = "dynamic_touchdown"
+
+#: keys of the nested ``[dynamic_touchdown.dynamics]`` table this workflow sets itself
+OWNED_DYNAMICS_KEYS = {"duration_us": "settle_time_ms + sim_time_ms", "stats_start_us": "settle_time_ms",
+                       "protrusion": "the coupled equilibrium at each power"}
+
+DETECTORS = ("fh-modulation", "ae", "contact")
+
+PROTOCOL = Section(TABLE, "Dynamic touch-down protocol (docs/dynamic_touchdown.md); the nested "
+                   "`[dynamic_touchdown.dynamics]` table is the `[dynamics]` grammar of `tfc dynamics` "
+                   "(grid, dof, step, interface, disk track, suspension) without duration_us, stats_start_us "
+                   "and protrusion.", (
+    F("powers_mW", "floats", [0.0, 20.0, 40.0, 60.0, 80.0], "Heater powers of the sweep (each gets a coupled "
+      "equilibrium and a dynamic run).", min=0.0, max=2000.0),
+    F("sim_time_ms", "float", 0.1, "Simulated time of the statistics window of each power.", min=0.0,
+      min_exclusive=True, max=100.0),
+    F("settle_time_ms", "float", 0.02, "Settling time before the statistics window (excluded).", min=0.0,
+      max=100.0),
+    F("static_criterion", "choice", "auto", "Static touch-down criterion reported beside the dynamic one: "
+      "`auto` (contact-onset with a contact model, else min-spacing), or one of the touchdown workflow's.",
+      choices=("auto", "min-spacing", "contact-onset")),
+    F("static_search", "bool", True, "Search the static touch-down power (else: the first sweep power past it)."),
+    F("tolerance_mW", "float", 0.5, "Power tolerance of the static touch-down search.", min=0.0,
+      min_exclusive=True, max=10.0),
+    F("contact_fraction", "float", 1e-3, "Contact threshold as a fraction of the preload (static contact-onset "
+      "criterion and the floor of the dynamic `contact` detector).", min=0.0, min_exclusive=True, max=1.0),
+    F("detect_by", "choice", "contact", "Observable whose rise gives the reported dynamic touch-down power: "
+      "`contact` (mean contact force, the dynamic counterpart of the static contact-onset criterion), "
+      "`fh-modulation`, `ae`, or `first` (the smallest of the three).", choices=DETECTORS + ("first",)),
+    F("baseline_powers", "int", 2, "Lowest powers that define the flying baseline of each observable.",
+      min=1, max=50),
+    F("rise_factor", "float", 3.0, "Threshold = rise_factor × baseline + floor.", min=1.0, max=1000.0),
+    F("modulation_floor_nm", "float", 0.05, "Floor of the transducer-spacing 3σ detector.", min=0.0, max=10.0),
+    F("ae_floor_dB", "float", 6.0, "Floor of the AE detector: dB above the baseline band energy.", min=0.0,
+      max=100.0),
+    F("ae_band_kHz", "floats", [], "AE band [low, high]; empty: from the air-bearing modes of the lowest power "
+      "(0.5 × lowest to 1.5 × highest mode frequency).", min=0.0, max=1e5),
+    F("waterfall_powers_mW", "floats", [], "Powers shown in the spectra waterfall (empty: every power).",
+      min=0.0, max=2000.0),
+    F("engine", "choice", "serial", "Sweep engine of the powers' dynamic runs.",
+      choices=("serial", "process", "dask")),
+    F("jobs", "int", 0, "Workers of the process/dask engine (0: the core count).", min=0, max=1024),
+    F("scheduler", "str", "", "Dask scheduler address (engine = dask; empty: a local cluster)."),
+    F("dynamics", "table", {}, "The `[dynamics]` settings of every power's run (see above)."),
+))
+
+
+@dataclass
+class Plan:
+    """Everything validated before any compute: case, protocol (display + SI), the dynamics
+    table of every power's run and its parsed setup."""
+
+    case: Any
+    case_src: str
+    overrides: dict
+    display: dict
+    proto: SectionValues
+    dynamics: dict
+    setup: Any
+    base_dir: Path
+    doc: dict = field(default_factory=dict)
+
+
+def _case_source(doc: Mapping[str, Any], base_dir: Path) -> str:
+    src = doc.get("case")
+    if not isinstance(src, str) or not src:
+        raise ConfigError([Problem("case", "a case (builtin:NAME or a path) is required", src)])
+    if src.startswith("builtin:") or Path(src).is_absolute():
+        return src
+    return str((base_dir / src).resolve())
+
+
+def plan(doc: Mapping[str, Any], base_dir: str | Path = ".") -> Plan:
+    """Validate a ``dynamic-touchdown`` document completely (the case, the protocol, the nested
+    dynamics table, the track file, the interface) and return its :class:`Plan`; raises one
+    :class:`~tfc.errors.ConfigError` with every problem. Nothing is solved."""
+    from ..airbearing.conditions import OperatingConditions
+    from ..dynamics.config import build_track
+    from ..dynamics.run_config import parse_dynamics_table
+    from .cases import workflow_case
+
+    base_dir = Path(base_dir)
+    src = _case_source(doc, base_dir)
+    case = workflow_case({**doc, "case": src}, base_dir)
+    table = doc.get(TABLE, {})
+    disp, proto = validate_table(PROTOCOL, table)
+    problems: list[Problem] = []
+    if proto.settle_time is not None and proto.sim_time is not None and proto.sim_time < proto.settle_time:
+        problems.append(Problem(f"{TABLE}.sim_time_ms", f"is shorter than the settling window settle_time_ms = "
+                                f"{disp['settle_time_ms']:g} ms; allowed: sim_time_ms >= settle_time_ms "
+                                f"(the statistics need at least as long as the transient they skip)",
+                                disp["sim_time_ms"]))
+    band = disp["ae_band_kHz"]
+    if band and (len(band) != 2 or not band[0] < band[1]):
+        problems.append(Problem(f"{TABLE}.ae_band_kHz", "must be [low_kHz, high_kHz] with low < high", band))
+    if disp["engine"] != "dask" and disp["scheduler"]:
+        problems.append(Problem(f"{TABLE}.scheduler", "needs engine = \"dask\"", disp["scheduler"]))
+    dyn = dict(disp["dynamics"])
+    for key, owner in OWNED_DYNAMICS_KEYS.items():
+        if key in dyn:
+            problems.append(Problem(f"{TABLE}.dynamics.{key}", f"is set by the workflow ({owner}); remove it",
+                                    dyn[key]))
+    if problems:
+        raise ConfigError(problems)
+    grid_kind = case.solver.grid
+    if "grid_kind" not in dyn and grid_kind in ("graded", "uniform"):
+        dyn["grid_kind"] = grid_kind    # the dynamics flies on the grid of the coupled equilibria
+    step_ns = float(dyn.get("step_ns", 100.0)) if isinstance(dyn.get("step_ns", 100.0), (int, float)) else 100.0
+    total_us = (proto.settle_time + proto.sim_time) * 1e6
+    # whole steps: the run length is rounded to the step (the statistics window keeps its start)
+    n = max(1, round(total_us * 1e3 / step_ns))
+    dyn["duration_us"] = n * step_ns * 1e-3
+    dyn["stats_start_us"] = proto.settle_time * 1e6
+    dyn["protrusion"] = {"source": "none"}
+    try:
+        setup = parse_dynamics_table(dyn, base_dir, disk_speed=OperatingConditions.from_case(case).speed)
+    except ConfigError as exc:
+        raise ConfigError([_nested(p) for p in exc.problems]) from None
+    if setup.disk["kind"] in ("synthetic", "track"):
+        try:
+            build_track(setup.disk)     # reads and checks a measured track now, before any solve
+        except ConfigError as exc:
+            raise ConfigError([_nested(p) for p in exc.problems]) from None
+    _check_interface(setup, case, disp)
+    return Plan(case, src, dict(doc.get("overrides") or {}), disp, proto, dyn, setup, base_dir, dict(doc))
+
+
+def _nested(p: Problem) -> Problem:
+    """A ``dynamics.*`` problem of the nested table, named by its path in this workflow."""
+    from dataclasses import replace
+
+    path = p.path if not p.path.startswith("dynamics") else f"{TABLE}.{p.path}"
+    return replace(p, path=path)
+
+
+def _check_interface(setup, case, disp) -> None:
+    """Touch-down is contact: the dynamics needs an interface model with a contact law."""
+    spec = setup.interface
+    path = f"{TABLE}.dynamics.interface"
+    if spec is None:
+        raise ConfigError([Problem(f"{path}.enabled", "the dynamic touch-down needs the interface (contact, "
+                                   "adhesion, friction): at touch-down the slider touches the track; allowed: true",
+                                   False)])
+    if spec.get("source") == "case":
+        ip = case.interface
+        if ip is None or getattr(ip, "contact_model", "none") == "none":
+            raise ConfigError([Problem("interface.contact_model", "the dynamic touch-down with "
+                                       f"{path}.source = \"case\" needs a contact model in the case's [interface] "
+                                       "(e.g. \"gw\")", getattr(ip, "contact_model", None))])
+    elif spec.get("asperity_model") == "none" and not spec.get("elastic"):
+        raise ConfigError([Problem(f"{path}.asperity_model", "no contact law: with asperity_model = \"none\" "
+                                   "elastic must be true", "none")])
+    if disp["static_criterion"] == "contact-onset":
+        from ..airbearing.setup import static_problem_from_case, interface_active
+
+        if not interface_active(static_problem_from_case(case).interface):
+            raise ConfigError([Problem(f"{TABLE}.static_criterion", "contact-onset needs an [interface] "
+                                       "contact_model other than \"none\" in the case", "contact-onset")])
+
+
+def validate_protocol_table(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dict[str, Any]:
+    """``tfc check``: the resolved protocol (display values) or a ConfigError."""
+    p = plan(doc, base_dir)
+    return {**p.display, "dynamics": p.setup.resolved}
+
+
+# ---- observables ------------------------------------------------------------------------------
+
+def read_history(run_dir: str | Path) -> tuple[dict[str, np.ndarray], dict]:
+    """The SI time histories (``history.npz`` keys without their unit suffix) and ``summary.json``
+    of one power's ``dynamics`` run record."""
+    run_dir = Path(run_dir)
+    with np.load(run_dir / "history.npz") as z:
+        hist = {k.rsplit("_", 1)[0]: np.asarray(z[k]) for k in z.files}
+    summary = json.loads((run_dir / "summary.json").read_text())
+    return hist, summary
+
+
+def ae_band(modes: Sequence[Mapping[str, Any]], given_kHz: Sequence[float] = ()) -> tuple[float, float] | None:
+    """The AE band (Hz): ``given_kHz`` or 0.5 × the lowest to 1.5 × the highest air-bearing mode."""
+    if given_kHz:
+        return float(given_kHz[0]) * 1e3, float(given_kHz[1]) * 1e3
+    f = [float(m["frequency_kHz"]) * 1e3 for m in modes or () if m.get("frequency_kHz")]
+    if not f:
+        return None
+    return 0.5 * min(f), 1.5 * max(f)
+
+
+def band_passed(x: np.ndarray, fs: float, band: tuple[float, float]) -> np.ndarray:
+    """``x`` (mean removed) band-passed to ``band`` (Hz) by an ideal FFT filter (zero phase)."""
+    X = np.fft.rfft(x - np.mean(x))
+    f = np.fft.rfftfreq(x.size, 1.0 / fs)
+    X[(f < band[0]) | (f > band[1])] = 0.0
+    return np.fft.irfft(X, n=x.size)
+
+
+def power_observables(hist: Mapping[str, np.ndarray], summary: Mapping[str, Any], *, settle: float,
+                      disk_speed: float, band: tuple[float, float] | None,
+                      static: Mapping[str, float]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The observables of one power over the statistics window ``t >= settle`` (display units).
+
+    * transducer spacing and minimum spacing: mean, 3σ (spec §9.7), minimum; the drift of the
+      mean transducer spacing from the static equilibrium;
+    * pitch and roll: mean and 3σ (the modulation);
+    * contact force mean and peak, the fraction of the time in contact (contact force > 0);
+    * friction force magnitude :math:`|F_f| = |(F_{fx}, F_{fy})|` mean and peak; adhesion force mean;
+    * frictional heat power :math:`q = \\sum_{cells} \\mu p_c |U| A = |F_f|\\,U` (W; U the disk speed at
+      the slider centre: the in-plane slider motion of a 3-DOF run is zero);
+    * AE: the slider's vertical velocity at the transducer, :math:`\\dot u_t` with
+      :math:`u_t = h_t + z_{d,t}` (spacing + disk height there), band-passed to the air-bearing
+      band; its mean square (``ae_band_energy_dB`` re 1 (mm/s)²) and its Welch spectrum;
+    * the air-bearing mode damping ratios of the run (its film-mode analysis at this power).
+    """
+    from ..dynamics.spectra import series_statistics, welch_spectrum
+
+    t = np.asarray(hist["t"], float)
+    sel = t >= settle - 1e-15
+    row: dict[str, Any] = {}
+
+    def stat(key, unit, f):
+        s = series_statistics(t, hist[key], settle - 1e-15)
+        return s["mean"] * f, s["three_sigma"] * f, s["min"] * f, s["max"] * f
+
+    m, s3, lo, _ = stat("fh_transducer", "nm", 1e9)
+    row.update(fh_transducer_mean_nm=m, fh_transducer_3sigma_nm=s3, fh_transducer_min_nm=lo)
+    # drift: how far the run's transducer spacing departs from the static equilibrium it started in
+    # (on a smooth disk far from contact the run must stay there; on a rough track this is the
+    # largest excursion, the mean shift is fh_mean_minus_static_nm)
+    row["fh_drift_nm"] = float(np.max(np.abs(hist["fh_transducer"][sel] * 1e9 - static["fh_transducer_nm"])))
+    row["fh_mean_minus_static_nm"] = m - static["fh_transducer_nm"]
+    m, s3, lo, _ = stat("min_spacing", "nm", 1e9)
+    row.update(min_spacing_mean_nm=m, min_spacing_3sigma_nm=s3, min_spacing_min_nm=lo)
+    for key in ("pitch", "roll"):
+        m, s3, _, _ = stat(key, "urad", 1e6)
+        row[f"{key}_mean_urad"], row[f"{key}_3sigma_urad"] = m, s3
+    fc = np.asarray(hist["contact_force"], float)[sel]
+    row["contact_force_mean_mN"] = float(np.mean(fc)) * 1e3
+    row["contact_force_peak_mN"] = float(np.max(fc)) * 1e3
+    row["contact_time_fraction"] = float(np.mean(fc > 0.0))
+    ff = np.hypot(hist["friction_x"], hist["friction_y"])[sel]
+    row["friction_force_mean_mN"] = float(np.mean(ff)) * 1e3
+    row["friction_force_peak_mN"] = float(np.max(ff)) * 1e3
+    row["adhesion_force_mean_mN"] = float(np.mean(np.asarray(hist["adhesion_force"], float)[sel])) * 1e3
+    row["friction_heat_mean_mW"] = float(np.mean(ff)) * disk_speed * 1e3
+    row["friction_heat_peak_mW"] = float(np.max(ff)) * disk_speed * 1e3
+    # AE: the slider's vertical motion at the transducer (the disk's own motion removed)
+    u = np.asarray(hist["fh_transducer"], float) + np.asarray(hist.get("disk_height_transducer", 0.0), float)
+    ts = t[sel]
+    spectra: dict[str, np.ndarray] = {}
+    row["ae_band_low_kHz"] = row["ae_band_high_kHz"] = None
+    row["ae_band_energy_dB"] = row["ae_rms_velocity_mm_s"] = None
+    if ts.size >= 16 and band is not None:
+        dt = float(np.median(np.diff(ts)))
+        vel = np.gradient(u[sel], ts)
+        fs = 1.0 / dt
+        hi = min(band[1], 0.5 * fs)
+        bp = band_passed(vel, fs, (band[0], hi))
+        ms = float(np.mean(bp ** 2))
+        row["ae_band_low_kHz"], row["ae_band_high_kHz"] = band[0] * 1e-3, hi * 1e-3
+        row["ae_rms_velocity_mm_s"] = math.sqrt(ms) * 1e3
+        row["ae_band_energy_dB"] = 10.0 * math.log10(max(ms / 1e-6, 1e-300))
+        sp = welch_spectrum(vel, fs)
+        spectra = {"f_Hz": sp.f, "velocity_psd_dB_re_mm2_s2_Hz": sp.db(1e-6)}
+    modes = (summary.get("air_bearing_modes") or {}).get("modes") or []
+    z = [float(mm["damping_ratio"]) for mm in modes]
+    row["mode_frequencies_kHz"] = [float(mm["frequency_kHz"]) for mm in modes]
+    row["mode_damping_ratios"] = z
+    row["min_damping_ratio"] = min(z) if z else None
+    row["unstable_modes"] = int(sum(1 for x in z if x < 0.0))
+    return row, spectra
+
+
+# ---- dynamic touch-down detection ------------------------------------------------------------
+
+def rise_power(powers: Sequence[float], values: Sequence[float | None], *, baseline_powers: int,
+               factor: float, floor: float) -> dict[str, Any]:
+    """The power at which ``values`` rises above its flying baseline (module doc).
+
+    ``baseline = max(values[:baseline_powers])`` (sorted by power); ``threshold = factor ·
+    baseline + floor``; the first power after the baseline powers with ``value > threshold``,
+    linearly interpolated between it and the power below. Powers without a value (failed runs)
+    are skipped. Returns ``{"power_mW", "threshold", "baseline", "first_above_mW"}``
+    (``power_mW = None`` when nothing rises, or when there are no more powers than baseline ones).
+    """
+    pts = sorted((float(P), float(v)) for P, v in zip(powers, values) if v is not None and math.isfinite(v))
+    out: dict[str, Any] = {"power_mW": None, "threshold": None, "baseline": None, "first_above_mW": None}
+    if len(pts) <= baseline_powers:
+        return out
+    base = max(v for _, v in pts[:baseline_powers])
+    th = factor * base + floor
+    out.update(baseline=base, threshold=th)
+    for (p0, v0), (p1, v1) in zip(pts[baseline_powers - 1:], pts[baseline_powers:]):
+        if v1 > th:
+            w = (th - v0) / (v1 - v0) if v1 > v0 and v0 <= th else 0.0
+            out["power_mW"] = p0 + min(max(w, 0.0), 1.0) * (p1 - p0)
+            out["first_above_mW"] = p1
+            return out
+    return out
+
+
+def detect_touchdown(rows: Sequence[Mapping[str, Any]], display: Mapping[str, Any], preload: float
+                     ) -> dict[str, Any]:
+    """Each detector's rise (:func:`rise_power`) and the reported dynamic touch-down power."""
+    P = [r["power_mW"] for r in rows]
+    n, k = int(display["baseline_powers"]), float(display["rise_factor"])
+    out: dict[str, Any] = {}
+    out["fh-modulation"] = rise_power(P, [r.get("fh_transducer_3sigma_nm") for r in rows], baseline_powers=n,
+                                      factor=k, floor=float(display["modulation_floor_nm"]))
+    # the AE energy in dB: the rise is ae_floor_dB above the baseline (a factor on dB has no meaning)
+    out["ae"] = rise_power(P, [r.get("ae_band_energy_dB") for r in rows], baseline_powers=n, factor=1.0,
+                           floor=float(display["ae_floor_dB"]))
+    out["contact"] = rise_power(P, [r.get("contact_force_mean_mN") for r in rows], baseline_powers=n, factor=k,
+                                floor=float(display["contact_fraction"]) * preload * 1e3)
+    by = display["detect_by"]
+    found = {d: out[d]["power_mW"] for d in DETECTORS if out[d]["power_mW"] is not None}
+    if by == "first":
+        name = min(found, key=found.get) if found else None
+    else:
+        name = by if by in found else None
+    out["reported_by"] = name
+    out["dynamic_touchdown_power_mW"] = found.get(name) if name else None
+    return out
+
+
+def backoff(rows: Sequence[Mapping[str, Any]], key: str) -> list[float | None]:
+    """Slope of ``key`` vs power between neighbouring powers (nm/mW), one per row (None first):
+    the "backoff" is where it flattens (the slider is pushed back by contact)."""
+    out: list[float | None] = [None]
+    for a, b in zip(rows[:-1], rows[1:]):
+        ya, yb = a.get(key), b.get(key)
+        out.append(None if ya is None or yb is None or b["power_mW"] == a["power_mW"]
+                   else (yb - ya) / (b["power_mW"] - a["power_mW"]))
+    return out
+
+
+# ---- the runner --------------------------------------------------------------------------------
+
+def _static_protocol(p: Plan, contact_aware: bool) -> SectionValues:
+    from .touchdown import PROTOCOL as TD
+
+    crit = p.display["static_criterion"]
+    if crit == "auto":
+        crit = "contact-onset" if contact_aware else "min-spacing"
+    powers = sorted(set(p.display["powers_mW"]))
+    _, proto = validate_table(TD, {"powers_mW": powers, "search": p.display["static_search"],
+                                   "criterion": crit, "contact_fraction": p.display["contact_fraction"],
+                                   "tolerance_mW": p.display["tolerance_mW"],
+                                   "max_power_mW": max(400.0, 2.0 * max(powers))})
+    return proto
+
+
+def power_doc(p: Plan, npz: Path) -> dict[str, Any]:
+    """The ``dynamics`` workflow document of one power: the protrusion of its equilibrium (NPZ)."""
+    dyn = json.loads(json.dumps(p.dynamics))
+    dyn["protrusion"] = {"source": "npz", "npz_file": str(npz)}
+    doc = {"workflow": "dynamics", "case": p.case_src, "dynamics": dyn}
+    if p.overrides:
+        doc["overrides"] = dict(p.overrides)
+    return doc
+
+
+def run_dynamic_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None) -> WorkflowResult:
+    """Workflow runner (``workflow = "dynamic-touchdown"``): writes a run record, returns the headline."""
+    from ..coupling.continuation import PowerPath, PowerUnreachableError
+    from ..coupling.loop import CoupledTFC
+    from ..io.records import RunRecord, config_hash
+    from ..progress import progress
+    from ..sweep.engines import make_engine
+    from ..sweep.worker import make_task
+    from .outputs import point_arrays
+    from .touchdown import run_touchdown
+
+    p = plan(doc, base_dir)
+    config = {"workflow": NAME, "case": p.case.resolved(), TABLE: {**p.display, "dynamics": p.setup.resolved}}
+    with RunRecord.create(NAME, config, out_root, base_dir=p.case.base_dir) as rec:
+        with rec.stage("setup"):
+            model = CoupledTFC(p.case, grid=(p.setup.grid_nx, p.setup.grid_ny))
+        with rec.stage("static"):
+            td_proto = _static_protocol(p, model.contact_aware)
+            static = run_touchdown(p.case, td_proto, model)
+            path = PowerPath(model, min_step=0.5 * td_proto.tolerance)
+            path.points.update({pt.power: pt for pt in static.points})
+            points, failed = {}, {}
+            for P in sorted(set(p.proto.powers)):
+                try:
+                    points[P] = path.solve(P)
+                except PowerUnreachableError as exc:   # the other powers go on
+                    failed[P] = str(exc).splitlines()[0]
+                    log.warning("P = %g mW: no coupled equilibrium (%s); no dynamic run", P * 1e3, exc)
+            tasks = []
+            for P, pt in points.items():
+                npz = rec.write_npz(f"equilibria/equilibrium_{P * 1e3:08.3f}mW.npz", **point_arrays(pt))
+                d = power_doc(p, npz.resolve())
+                tasks.append(make_task(f"{P * 1e3:g}mW", config_hash(d), d, p.base_dir, rec.path / "powers",
+                                       None, ()))
+        with rec.stage("dynamics"):
+            d = p.display
+            engine = make_engine(d["engine"], jobs=d["jobs"] or None,
+                                 scheduler=d["scheduler"] or None if d["engine"] == "dask" else None)
+            outcomes: dict[float, dict] = {}
+            by_id = {t["case_id"]: P for t, P in zip(tasks, points)}
+            with progress("dynamic runs", total=len(tasks), logger=log) as bar:
+                def on_result(out):
+                    outcomes[by_id[out["case_id"]]] = out
+                    bar.step(f"{out['case_id']}: {out['status']}")
+                engine.run(tasks, on_result)
+        with rec.stage("write"):
+            headline = _write_outputs(rec, p, model, static, points, failed, outcomes)
+    return WorkflowResult(rec.path, headline)
+
+
+def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes) -> dict:
+    from ..airbearing.conditions import OperatingConditions
+
+    speed = OperatingConditions.from_case(p.case).speed
+    rows, spectra, runs = [], {}, {}
+    band = None
+    for P in sorted(points):
+        pt = points[P]
+        st = {"fh_transducer_nm": pt.transducer_fh * 1e9, "min_spacing_nm": pt.static.min_spacing * 1e9,
+              "contact_force_mN": float(getattr(pt.static, "contact_force", 0.0) or 0.0) * 1e3}
+        row: dict[str, Any] = {"power_mW": P * 1e3, "static_fh_transducer_nm": st["fh_transducer_nm"],
+                               "static_min_spacing_nm": st["min_spacing_nm"],
+                               "static_contact_force_mN": st["contact_force_mN"],
+                               "peak_protrusion_nm": float(pt.protrusion.max()) * 1e9}
+        out = outcomes.get(P)
+        if out is None or out["status"] != "ok":
+            row["status"] = "failed"
+            row["error"] = None if out is None else out.get("error")
+            rows.append(row)
+            continue
+        hist, summ = read_history(out["run_dir"])
+        if band is None:
+            band = ae_band((summ.get("air_bearing_modes") or {}).get("modes") or [], p.display["ae_band_kHz"])
+        obs, sp = power_observables(hist, summ, settle=p.setup.stats_start, disk_speed=speed, band=band, static=st)
+        row.update(obs)
+        row["status"] = "ok"
+        row["steps_per_s"] = summ["run"]["steps_per_s"]
+        rows.append(row)
+        runs[f"{P * 1e3:g}"] = out["run_dir"]
+        if sp:
+            spectra[P] = sp
+        for f, z in zip(obs["mode_frequencies_kHz"], obs["mode_damping_ratios"]):
+            if z < 0.0:
+                log.warning("P = %g mW: air-bearing mode at %.1f kHz is unstable (damping ratio %.4f)",
+                            P * 1e3, f, z)
+    for P, msg in failed.items():
+        rows.append({"power_mW": P * 1e3, "status": "no equilibrium", "error": msg})
+    rows.sort(key=lambda r: r["power_mW"])
+    ok = [r for r in rows if r.get("status") == "ok"]
+    for r, s in zip(ok, backoff(ok, "fh_transducer_mean_nm")):
+        r["fh_slope_nm_per_mW"] = s
+    det = detect_touchdown(ok, p.display, model.suspension.preload)
+    cols = _columns(rows)
+    rec.write_csv("observables.csv", cols, [[_cell(r.get(c)) for c in cols] for r in rows])
+    if spectra:
+        Ps = sorted(spectra)
+        rec.write_npz("spectra.npz", power_W=np.array(Ps), f_Hz=spectra[Ps[0]]["f_Hz"],
+                      velocity_psd_dB_re_mm2_s2_Hz=np.array([spectra[P]["velocity_psd_dB_re_mm2_s2_Hz"] for P in Ps]))
+    td = static.touchdown_power
+    summary = {
+        "static_touchdown_power_mW": None if td is None else td * 1e3,
+        "static_criterion": static_criterion_name(p, model),
+        "static_termination": static.search.get("termination"),
+        "dynamic_touchdown_power_mW": det["dynamic_touchdown_power_mW"],
+        "dynamic_touchdown_reported_by": det["reported_by"],
+        "detectors": {k: det[k] for k in DETECTORS},
+        "rule": {k: p.display[k] for k in ("detect_by", "baseline_powers", "rise_factor", "modulation_floor_nm",
+                                           "ae_floor_dB", "contact_fraction")},
+        "ae_band_kHz": None if band is None else [band[0] * 1e-3, band[1] * 1e-3],
+        "settle_time_ms": p.display["settle_time_ms"], "sim_time_ms": p.display["sim_time_ms"],
+        "max_fh_drift_nm": max((r["fh_drift_nm"] for r in ok), default=None),
+        "unstable_mode_powers_mW": [r["power_mW"] for r in ok if r.get("unstable_modes")],
+        "failed_powers_mW": [r["power_mW"] for r in rows if r.get("status") != "ok"],
+        "rows": rows, "power_runs": runs,
+        "settings": {TABLE: p.display, "dynamics": p.setup.resolved, **model.grid_info(),
+                     "fe_dofs": model.body.dofs, "case": p.case.name, "disk_speed_m_s": speed},
+    }
+    rec.write_json("summary.json", summary)
+    if p.case.outputs.png and ok:
+        from ..io.plot_dynamic_touchdown import observables_figure, waterfall_figure
+
+        rec.save_figure("observables.png", observables_figure(ok, summary))
+        if spectra:
+            want = p.display["waterfall_powers_mW"]
+            Ps = [P for P in sorted(spectra) if not want or any(abs(P * 1e3 - w) < 1e-9 for w in want)]
+            rec.save_figure("waterfall.png", waterfall_figure({P * 1e3: spectra[P] for P in Ps}, band))
+    head = {k: summary[k] for k in ("static_touchdown_power_mW", "dynamic_touchdown_power_mW",
+                                    "dynamic_touchdown_reported_by", "static_criterion", "max_fh_drift_nm",
+                                    "failed_powers_mW", "rows")}
+    return head
+
+
+def static_criterion_name(p: Plan, model) -> str:
+    c = p.display["static_criterion"]
+    return ("contact-onset" if model.contact_aware else "min-spacing") if c == "auto" else c
+
+
+def _columns(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    cols: list[str] = []
+    for r in rows:
+        for k, v in r.items():
+            if k not in cols and not isinstance(v, (list, dict)):
+                cols.append(k)
+    return cols
+
+
+def _cell(v):
+    return "" if v is None else v
+
+
+WORKFLOWS.add(NAME, run_dynamic_touchdown_workflow, summary="heater-power sweep of partial-contact dynamics on "
+              "the coupled protrusion: dynamic vs static touch-down power", citation="spec §8.1–§8.4, §9")
