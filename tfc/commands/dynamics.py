@@ -247,7 +247,7 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
         names.append(f"{key}_{unit}" if key != "t" else "t_us")
         cols.append(np.asarray(arr, float) * f)
     rec.write_csv("history.csv", names, np.column_stack(cols))
-    si = {"nm": "m", "urad": "rad", "mN": "N", "us": "s", "count": "count"}
+    si = {"nm": "m", "urad": "rad", "mN": "N", "us": "s", "count": "count", "pJ": "J"}
     rec.write_npz("history.npz", **{f"{k}_{si[HISTORY_FIELDS.get(k, ('count', 1))[0]]}": np.asarray(v)
                                     for k, v in h.items()})
     g = slider.grid

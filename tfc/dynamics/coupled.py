@@ -45,6 +45,7 @@ from ..airbearing.transient import TransientAirBearing
 from ..errors import ConfigError, ConvergenceError, Problem
 from ..progress import progress
 from ..units import G_STANDARD
+from .energy import ENERGY_FIELDS, EnergyAudit
 from .film_modes import FilmModalResult, film_modal_analysis
 from .interface import InterfaceForces, InterfaceModel, InterfaceSolver
 from .newmark import NewmarkIntegrator, NewmarkParameters, _StepFailed
@@ -69,6 +70,8 @@ HISTORY_FIELDS = {
     "iterations": ("count", 1.0), "halvings": ("count", 1.0),
     "x": ("nm", 1e9), "y": ("nm", 1e9), "yaw": ("urad", 1e6),
     "offtrack": ("nm", 1e9), "downtrack": ("nm", 1e9),
+    # the energy audit (tfc.dynamics.energy): cumulative works and the mechanical energies
+    **{k: ("pJ", 1e12) for k in ENERGY_FIELDS},
 }
 
 
@@ -237,6 +240,11 @@ class CoupledSlider:
             self.transducer = (float(pois[0].x), float(pois[0].y))
         else:
             self.transducer = (airbearing.L, 0.5 * airbearing.W)
+        # the ABS surface offset exactly at the transducer (not interpolated across a pad edge), so
+        # that the transducer spacing is defined as the static solver's point-of-interest spacing
+        xt, yt = self.transducer
+        self._s_transducer = float(np.asarray(airbearing.slider.surface_offset(np.array([xt]), np.array([yt])))
+                                   .ravel()[0])
         self.timings = {"airbearing": 0.0, "interface": 0.0, "integration": 0.0}
 
     # ------------------------------------------------------------------------------------
@@ -252,6 +260,17 @@ class CoupledSlider:
         if zd is None:
             return self.protrusion
         return zd if self.protrusion is None else self.protrusion + zd
+
+    def transducer_spacing(self, att: Attitude, added: np.ndarray | None) -> float:
+        """Spacing at the transducer (m): attitude plane + ABS offset there − the interpolated
+        protrusion and disk height, the static solver's point-of-interest definition
+        (:func:`tfc.airbearing.results.build_result`), so that a run on a flat disk starts at, and
+        stays at, the static transducer FH on any grid."""
+        xt, yt = self.transducer
+        h = att.h_tec + att.pitch * (self.ab.L - xt) + att.roll * (0.5 * self.ab.W - yt) + self._s_transducer
+        if added is not None:
+            h -= float(self.grid.interpolate(added, xt, yt))
+        return float(h)
 
     def attitude(self, q) -> Attitude:
         """Static-solver attitude of absolute coordinates ``q`` (z, θ, φ, ...)."""
@@ -287,9 +306,8 @@ class CoupledSlider:
         self.J_ab = moments_to_mass_centre(J, self.ab.L, 0.5 * self.ab.W, self._xp, self._yp, b.x_g, b.y_g)
         self.D_ab = moments_to_mass_centre(D, self.ab.L, 0.5 * self.ab.W, self._xp, self._yp, b.x_g, b.y_g)
         self.p_ref = sol.p
-        self._ref_info = {"fh_transducer": float(self.grid.interpolate(
-            self.ab.spacing(att, self.protrusion), *self.transducer)), "pitch": att.pitch, "roll": att.roll,
-            "h_tec": att.h_tec}
+        self._ref_info = {"fh_transducer": self.transducer_spacing(att, self.protrusion), "pitch": att.pitch,
+                          "roll": att.roll, "h_tec": att.h_tec}
 
     def linearized(self):
         """``(M, C, K)`` of small motions about the reference (air bearing + suspension; spec §9.3).
@@ -430,14 +448,17 @@ class CoupledSlider:
                                    self._accept, self._reject)
         a = integ.initial_acceleration(q, v, t0)
         self._accept()
-        rows = [self._row(t0, q, 0, 0)]
+        audit = EnergyAudit(eom, self.grid, self.body, self.ab.cond.p0, n)
+        audit.record(q, v, t0, self._last_eval)
+        rows = [{**self._row(t0, q, 0, 0), **audit.values()}]
         with progress("coupled dynamics", total=nsteps, logger=log) as prog:
             every = max(1, nsteps // 20)
             for k in range(nsteps):
                 t = t0 + k * dt
                 q, v, a, info = integ.step(t, q, v, a, dt)
+                audit.record(q, v, t + dt, self._last_eval)
                 if (k + 1) % output_every == 0 or k + 1 == nsteps:
-                    rows.append(self._row(t + dt, q, info.iterations, info.halvings))
+                    rows.append({**self._row(t + dt, q, info.iterations, info.halvings), **audit.values()})
                 if callback is not None:
                     callback(t + dt, self.q_ref + q)
                 if (k + 1) % every == 0:
@@ -563,7 +584,7 @@ class CoupledSlider:
         h_mean = h if zd is None else h + zd           # spacing to the disk mean plane
         f = e["forces"]
         xt, yt = self.transducer
-        row = {"t": t, "fh_transducer": float(self.grid.interpolate(h, xt, yt)),
+        row = {"t": t, "fh_transducer": self.transducer_spacing(att, added),
                "min_spacing": float(np.min(h_mean)), "min_gap": float(np.min(h)),
                "z": float(qa[0]), "pitch": float(qa[1]), "roll": float(qa[2]), "fh_tec": att.h_tec,
                "air_force": e["air_force"],

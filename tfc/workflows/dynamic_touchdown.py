@@ -149,7 +149,7 @@ def plan(doc: Mapping[str, Any], base_dir: str | Path = ".") -> Plan:
         problems.append(Problem(f"{TABLE}.ae_band_kHz", "must be [low_kHz, high_kHz] with low < high", band))
     if disp["engine"] != "dask" and disp["scheduler"]:
         problems.append(Problem(f"{TABLE}.scheduler", "needs engine = \"dask\"", disp["scheduler"]))
-    dyn = dict(disp["dynamics"])
+    dyn = json.loads(json.dumps(disp["dynamics"]))   # a deep copy: the display values stay as given
     for key, owner in OWNED_DYNAMICS_KEYS.items():
         if key in dyn:
             problems.append(Problem(f"{TABLE}.dynamics.{key}", f"is set by the workflow ({owner}); remove it",
@@ -159,6 +159,13 @@ def plan(doc: Mapping[str, Any], base_dir: str | Path = ".") -> Plan:
     grid_kind = case.solver.grid
     if "grid_kind" not in dyn and grid_kind in ("graded", "uniform"):
         dyn["grid_kind"] = grid_kind    # the dynamics flies on the grid of the coupled equilibria
+    iface = dyn.get("interface", {})
+    if isinstance(iface, Mapping) and "air_shear" not in iface:
+        # the air shear acts in the dynamics as in the static balance the runs start from (the
+        # static solver's shear moment), so that a flying run starts in its equilibrium
+        from ..airbearing.setup import static_problem_from_case
+
+        dyn["interface"] = {**iface, "air_shear": bool(static_problem_from_case(case).shear_moment)}
     step_ns = float(dyn.get("step_ns", 100.0)) if isinstance(dyn.get("step_ns", 100.0), (int, float)) else 100.0
     total_us = (proto.settle_time + proto.sim_time) * 1e6
     # whole steps: the run length is rounded to the step (the statistics window keeps its start)
@@ -315,6 +322,12 @@ def power_observables(hist: Mapping[str, np.ndarray], summary: Mapping[str, Any]
         row["ae_band_energy_dB"] = 10.0 * math.log10(max(ms / 1e-6, 1e-300))
         sp = welch_spectrum(vel, fs)
         spectra = {"f_Hz": sp.f, "velocity_psd_dB_re_mm2_s2_Hz": sp.db(1e-6)}
+    if "work_air" in hist:          # the run's energy audit (tfc.dynamics.energy) over the window
+        from ..dynamics.energy import energy_balance
+
+        e = energy_balance(hist, settle)
+        row.update({f"energy_{k}": v for k, v in e.items() if k.endswith("_pJ")})
+        row["energy_relative_residual"] = e["relative_residual"]
     modes = (summary.get("air_bearing_modes") or {}).get("modes") or []
     z = [float(mm["damping_ratio"]) for mm in modes]
     row["mode_frequencies_kHz"] = [float(mm["frequency_kHz"]) for mm in modes]
@@ -524,6 +537,10 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes) -> dic
         "ae_band_kHz": None if band is None else [band[0] * 1e-3, band[1] * 1e-3],
         "settle_time_ms": p.display["settle_time_ms"], "sim_time_ms": p.display["sim_time_ms"],
         "max_fh_drift_nm": max((r["fh_drift_nm"] for r in ok), default=None),
+        "energy_balance": {f"{r['power_mW']:g} mW": {k[len("energy_"):]: r[k] for k in r if k.startswith("energy_")}
+                           for r in ok if "energy_relative_residual" in r},
+        "max_energy_relative_residual": max((r["energy_relative_residual"] for r in ok
+                                             if "energy_relative_residual" in r), default=None),
         "unstable_mode_powers_mW": [r["power_mW"] for r in ok if r.get("unstable_modes")],
         "failed_powers_mW": [r["power_mW"] for r in rows if r.get("status") != "ok"],
         "rows": rows, "power_runs": runs,
