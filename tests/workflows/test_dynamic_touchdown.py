@@ -190,3 +190,13 @@ def test_shipped_workflow_runs_and_reports_both_touchdown_powers(tmp_path, capsy
     summary = json.loads((run / "summary.json").read_text())
     assert summary["detectors"]["contact"]["power_mW"] == pd
     assert len(summary["power_runs"]) == len(rows)
+
+
+def test_the_docs_page_lists_every_protocol_key_as_the_schema_says():
+    from tfc.config.docs import _allowed, _default
+    from tfc.workflows.dynamic_touchdown import PROTOCOL
+
+    page = (ROOT / "docs" / "dynamic_touchdown.md").read_text()
+    for f in PROTOCOL.fields:
+        row = f"| `{f.key}` | {f.kind} | {_default(f)} | {_allowed(f)} | {f.doc} |"
+        assert row in page, f"docs/dynamic_touchdown.md is stale for {f.key}: regenerate its settings table"

@@ -1,0 +1,77 @@
+"""Benchmark of the dynamic touch-down workflow (issue 15 item 5): a heater-power curve of
+partial-contact dynamics on the built-in femto TFC slider (the interface and track of
+``workflows/dynamic_touchdown_femto.toml``), serial and on a local process pool.
+
+Defaults are the issue's target: 10 powers, 0.3 ms simulated per power (after 0.02 ms settling)
+at 128 x 128, serial and on 2 workers (goal: <= 15 min on 2 cores, and >= 40 coupled steps/s per
+core). One JSON line per figure: ``name, value, unit, grid, engine, workers, powers, sim_time_ms``.
+
+    .venv/bin/python benchmarks/dynamic_touchdown.py [--grid 128] [--powers 10] [--sim-time-ms 0.3]
+        [--engines serial,process] [--jobs 2]
+
+Reduced check (a minute or two): ``--grid 33 --powers 4 --sim-time-ms 0.02 --engines process``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--grid", type=int, default=128)
+    ap.add_argument("--powers", type=int, default=10)
+    ap.add_argument("--max-power-mW", type=float, default=80.0)
+    ap.add_argument("--sim-time-ms", type=float, default=0.3)
+    ap.add_argument("--settle-time-ms", type=float, default=0.02)
+    ap.add_argument("--engines", default="serial,process")
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args(argv)
+
+    import tfc.workflows.builtin  # noqa: F401
+    from tfc.workflows import apply_overrides, load_workflow, run_workflow
+
+    doc, base = load_workflow(ROOT / "workflows" / "dynamic_touchdown_femto.toml")
+    powers = [float(x) for x in np.linspace(0.0, a.max_power_mW, a.powers)]
+    grid = f"{a.grid}x{a.grid}"
+    for engine in a.engines.split(","):
+        d = apply_overrides(doc, {"dynamic_touchdown.powers_mW": powers,
+                                  "dynamic_touchdown.sim_time_ms": a.sim_time_ms,
+                                  "dynamic_touchdown.settle_time_ms": a.settle_time_ms,
+                                  "dynamic_touchdown.engine": engine,
+                                  "dynamic_touchdown.jobs": a.jobs if engine != "serial" else 0,
+                                  "dynamic_touchdown.dynamics.grid_nx": a.grid,
+                                  "dynamic_touchdown.dynamics.grid_ny": a.grid})
+        with tempfile.TemporaryDirectory() as out:
+            t0 = time.perf_counter()
+            res = run_workflow(d, base_dir=base, out_root=out)
+            wall = time.perf_counter() - t0
+            manifest = json.loads((Path(res.run_dir) / "manifest.json").read_text())
+        rows = [r for r in res.headline["rows"] if r.get("status") == "ok"]
+        common = {"grid": grid, "engine": engine, "workers": a.jobs if engine != "serial" else 1,
+                  "powers": a.powers, "sim_time_ms": a.sim_time_ms}
+        figures = [("dynamic_touchdown_wall", wall, "s"),
+                   ("dynamic_touchdown_static_stage", manifest.get("stage_wall_s", {}).get("static"), "s"),
+                   ("dynamic_touchdown_dynamics_stage", manifest.get("stage_wall_s", {}).get("dynamics"), "s"),
+                   ("coupled_steps_per_s_mean", float(np.mean([r["steps_per_s"] for r in rows])) if rows else None,
+                    "steps/s"),
+                   ("coupled_steps_per_s_min", float(np.min([r["steps_per_s"] for r in rows])) if rows else None,
+                    "steps/s"),
+                   ("dynamic_touchdown_power", res.headline["dynamic_touchdown_power_mW"], "mW"),
+                   ("static_touchdown_power", res.headline["static_touchdown_power_mW"], "mW")]
+        for name, value, unit in figures:
+            sys.stdout.write(json.dumps({"name": name, "value": value, "unit": unit, **common}) + "\n")
+            sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
