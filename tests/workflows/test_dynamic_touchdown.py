@@ -200,3 +200,15 @@ def test_the_docs_page_lists_every_protocol_key_as_the_schema_says():
     for f in PROTOCOL.fields:
         row = f"| `{f.key}` | {f.kind} | {_default(f)} | {_allowed(f)} | {f.doc} |"
         assert row in page, f"docs/dynamic_touchdown.md is stale for {f.key}: regenerate its settings table"
+
+
+def test_refined_powers_bracket_the_static_touchdown_power():
+    from tfc.config.loader import validate_table
+    from tfc.workflows.dynamic_touchdown import PROTOCOL, refined_powers
+
+    _, proto = validate_table(PROTOCOL, {"refine_powers": 5, "refine_span_mW": 2.0})
+    assert refined_powers(0.05, proto) == pytest.approx([0.048, 0.049, 0.050, 0.051, 0.052], abs=1e-12)
+    assert refined_powers(None, proto) == []                      # no static touch-down: nothing to refine
+    assert min(refined_powers(0.001, proto)) == 0.0                # never below 0 W
+    _, none = validate_table(PROTOCOL, {})
+    assert refined_powers(0.05, none) == []

@@ -89,6 +89,10 @@ PROTOCOL = Section(TABLE, "Dynamic touch-down protocol (docs/dynamic_touchdown.m
       max=100.0),
     F("ae_band_kHz", "floats", [], "AE band [low, high]; empty: from the air-bearing modes of the lowest power "
       "(0.5 × lowest to 1.5 × highest mode frequency).", min=0.0, max=1e5),
+    F("refine_powers", "int", 0, "Powers added around the static touch-down power (a refining search): "
+      "evenly spaced over ± refine_span_mW about it (0: none).", min=0, max=50),
+    F("refine_span_mW", "float", 5.0, "Half-width of the refined power range.", min=0.0, min_exclusive=True,
+      max=500.0),
     F("waterfall_powers_mW", "floats", [], "Powers shown in the spectra waterfall (empty: every power).",
       min=0.0, max=2000.0),
     F("engine", "choice", "serial", "Sweep engine of the powers' dynamic runs.",
@@ -416,6 +420,18 @@ def _static_protocol(p: Plan, contact_aware: bool) -> SectionValues:
     return proto
 
 
+def refined_powers(static_touchdown: float | None, proto: SectionValues) -> list[float]:
+    """``refine_powers`` powers (W) evenly spaced over ``static ± refine_span`` (none below 0 W),
+    rounded to 1 µW so that a record names them exactly; empty without a static touch-down power."""
+    n = int(proto.refine_powers or 0)
+    if n <= 0 or static_touchdown is None:
+        return []
+    lo = max(0.0, static_touchdown - proto.refine_span)
+    hi = static_touchdown + proto.refine_span
+    pts = np.linspace(lo, hi, n) if n > 1 else np.array([static_touchdown])
+    return sorted({round(float(P), 6) for P in pts})
+
+
 def power_doc(p: Plan, npz: Path) -> dict[str, Any]:
     """The ``dynamics`` workflow document of one power: the protrusion of its equilibrium (NPZ)."""
     dyn = json.loads(json.dumps(p.dynamics))
@@ -448,7 +464,8 @@ def run_dynamic_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out
             path = PowerPath(model, min_step=0.5 * td_proto.tolerance)
             path.points.update({pt.power: pt for pt in static.points})
             points, failed = {}, {}
-            for P in sorted(set(p.proto.powers)):
+            powers = sorted(set(p.proto.powers) | set(refined_powers(static.touchdown_power, p.proto)))
+            for P in powers:
                 try:
                     points[P] = path.solve(P)
                 except PowerUnreachableError as exc:   # the other powers go on
