@@ -98,3 +98,12 @@ def test_coupled_run_into_partial_contact_balances_forces(mtp_case):
     f_end = h["air_force"][-1] + h["contact_force"][-1] - h["adhesion_force"][-1]
     spring = t51.k_z * (h["z"][-1] - cs.q_ref[0])
     assert abs(f_end - spring - F0) < 2e-3 * F0
+    # frictional heat q = μ p_c |U| per node: in total |F_f| |U| (|U| varies < 5 % over the slider)
+    Ff = np.hypot(h["friction_x"], h["friction_y"])
+    k = Ff > 0
+    assert k.any()
+    assert np.allclose(h["friction_heat"][k], Ff[k] * pb.conditions.speed, rtol=0.05)
+    assert np.all(h["friction_heat"][~k] == 0.0)
+    # the time-mean map (every accepted step, equal steps) integrates to the mean of the history
+    total = float(np.sum(r.friction_heat_flux * grid.cv_area))
+    assert total == pytest.approx(float(np.mean(h["friction_heat"][1:])), rel=1e-9)

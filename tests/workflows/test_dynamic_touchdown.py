@@ -96,6 +96,11 @@ def test_power_observables_of_a_manufactured_history():
     assert row["ae_rms_velocity_mm_s"] == pytest.approx(v_rms * 1e3, rel=2e-2)
     assert row["unstable_modes"] == 1 and row["min_damping_ratio"] == -0.002
     assert sp["f_Hz"].size == sp["velocity_psd_dB_re_mm2_s2_Hz"].size
+    # with the run's own frictional heat history (Σ μ p_c |U| A) that one is reported
+    row2, _ = power_observables({**h, "friction_heat": 7.0 * h["contact_force"]}, {}, settle=settle,
+                                disk_speed=20.0, band=None, static={"fh_transducer_nm": 5.0})
+    assert row2["friction_heat_peak_mW"] == pytest.approx(7.0 * 0.2, rel=1e-12)
+    assert row2["ae_band_energy_dB"] is None and row2["min_damping_ratio"] is None
 
 
 # ---- bad input: a clear error before anything is computed -------------------------------------
@@ -212,3 +217,31 @@ def test_refined_powers_bracket_the_static_touchdown_power():
     assert min(refined_powers(0.001, proto)) == 0.0                # never below 0 W
     _, none = validate_table(PROTOCOL, {})
     assert refined_powers(0.05, none) == []
+
+
+@pytest.mark.slow
+def test_an_abs_surface_source_adds_protrusion_linearly():
+    """Item 4's entry point: an extra ABS surface source (frictional heat) in the coupled
+    equilibrium. None reproduces the plain equilibrium exactly; a source at the transducer raises
+    the protrusion there, in proportion to its power (linear thermoelasticity; the flying
+    coupling changes the HDI film coefficients only slightly)."""
+    from tfc.config import load_case
+    from tfc.coupling.loop import CoupledTFC
+
+    m = CoupledTFC(load_case("builtin:femto-tfc", {"solver.grid_nx": 33, "solver.grid_ny": 33,
+                                                   "body.overrides": {"mesh_resolution": 0.4}}))
+    base = m.equilibrium(0.02)
+    same = m.equilibrium(0.02, warm=base, extra_source=np.zeros(m.grid.shape))
+    assert abs(same.transducer_fh - base.transducer_fh) < 1e-13
+    X, Y = m.grid.mesh()
+    tr = m.case.slider.transducer
+    patch = (np.abs(X - tr.x) < 15e-6) & (np.abs(Y - tr.y) < 15e-6)
+    area = float(np.sum(m.grid.cv_area[patch]))
+    rise = []
+    for watts in (2e-3, 4e-3):
+        q = np.where(patch, watts / area, 0.0)
+        pt = m.equilibrium(0.02, warm=base, extra_source=q)
+        rise.append(float(pt.protrusion.max() - base.protrusion.max()))
+        assert pt.transducer_fh < base.transducer_fh
+    assert rise[0] > 0.0
+    assert rise[1] / rise[0] == pytest.approx(2.0, rel=0.1)

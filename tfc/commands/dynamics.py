@@ -230,7 +230,7 @@ def run_dynamics_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
             extras["air_bearing_modes"] = _air_bearing_modes(slider)
         with rec.stage("solve"):
             out = slider.run(setup.duration, setup.step, perturbation=q0, velocity=v0,
-                             output_every=setup.output_every)
+                             output_every=setup.output_every, heat_map_start=setup.stats_start)
         with rec.stage("outputs"):
             headline = _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_spectra)
     return WorkflowResult(rec.path, headline)
@@ -247,14 +247,16 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
         names.append(f"{key}_{unit}" if key != "t" else "t_us")
         cols.append(np.asarray(arr, float) * f)
     rec.write_csv("history.csv", names, np.column_stack(cols))
-    si = {"nm": "m", "urad": "rad", "mN": "N", "us": "s", "count": "count", "pJ": "J"}
+    si = {"nm": "m", "urad": "rad", "mN": "N", "us": "s", "count": "count", "pJ": "J", "mW": "W"}
     rec.write_npz("history.npz", **{f"{k}_{si[HISTORY_FIELDS.get(k, ('count', 1))[0]]}": np.asarray(v)
                                     for k, v in h.items()})
     g = slider.grid
     rec.write_npz("final_fields.npz", grid_x_m=g.x, grid_y_m=g.y, pressure_Pa=out.p_final,
                   protrusion_m=np.zeros(g.shape) if slider.protrusion is None else slider.protrusion,
                   contact_pressure_Pa=(out.interface.p_elastic + out.interface.p_asperity)
-                  if out.interface is not None else np.zeros(g.shape))
+                  if out.interface is not None else np.zeros(g.shape),
+                  friction_heat_flux_W_m2=out.friction_heat_flux if out.friction_heat_flux is not None
+                  else np.zeros(g.shape))
     t = h["t"]
     stats = {}
     for key, (unit, f) in _STATS.items():

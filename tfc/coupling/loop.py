@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -198,8 +198,12 @@ class CoupledTFC:
                                 grid=self.grid, options=opts, faces=faces)
 
     @blas_limited
-    def equilibrium(self, power: float, warm: TFCPoint | None = None, heat_options=None) -> TFCPoint:
+    def equilibrium(self, power: float, warm: TFCPoint | None = None, heat_options=None,
+                    extra_source: np.ndarray | None = None) -> TFCPoint:
         """Converged coupled equilibrium at heater ``power`` (W), warm-started from ``warm``.
+
+        ``extra_source`` (W/m² on the grid, into the slider) adds to the ABS surface source of
+        the heat-transfer model, e.g. the frictional heat of contact (tfc dynamic-touchdown).
 
         Raises :class:`~tfc.errors.ConvergenceError` (with the iteration history) when the
         loop does not converge in ``[coupling] max_iterations``.
@@ -220,6 +224,8 @@ class CoupledTFC:
             res = self.static(added, self._lifted(state["att"], added, state.get("res")), state["p"])
             t1 = time.perf_counter()
             load = self.thermal_load(res, opts)
+            if extra_source is not None:
+                load = replace(load, surface_source=np.asarray(load.surface_source) + extra_source)
             t2 = time.perf_counter()
             sol = self.body.solve(power, self._abs_load(load))
             prot = self.body.protrusion_on(self.grid, sol)

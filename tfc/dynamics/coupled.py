@@ -67,6 +67,7 @@ HISTORY_FIELDS = {
     "asperity_force": ("mN", 1e3), "adhesion_force": ("mN", 1e3), "friction_x": ("mN", 1e3),
     "friction_y": ("mN", 1e3), "shear_x": ("mN", 1e3), "shear_y": ("mN", 1e3),
     "contact_cells": ("count", 1.0), "disk_height_transducer": ("nm", 1e9),
+    "friction_heat": ("mW", 1e3),
     "iterations": ("count", 1.0), "halvings": ("count", 1.0),
     "x": ("nm", 1e9), "y": ("nm", 1e9), "yaw": ("urad", 1e6),
     "offtrack": ("nm", 1e9), "downtrack": ("nm", 1e9),
@@ -112,6 +113,9 @@ class CoupledResult:
     reynolds_factorizations: int
     force_evaluations: int
     interface: InterfaceForces | None = None
+    #: time-mean frictional heat flux q = μ p_c |U| (W/m², nodes) over t >= heat_map_start, None
+    #: without an interface (the source of the dynamic touch-down's friction heating)
+    friction_heat_flux: np.ndarray | None = None
 
     def summary(self) -> dict:
         h = self.history
@@ -375,9 +379,14 @@ class CoupledSlider:
     @blas_limited
     def run(self, duration: float, dt: float, *, perturbation=None, velocity=None, pressure=None,
             t0: float = 0.0, output_every: int = 1,
-            callback: Optional[Callable[[float, np.ndarray], None]] = None) -> CoupledResult:
+            callback: Optional[Callable[[float, np.ndarray], None]] = None,
+            heat_map_start: float = 0.0) -> CoupledResult:
         """Integrate from the reference state (plus ``perturbation`` of q and ``velocity``, SI)
         for ``duration`` s.
+
+        The frictional heat flux :math:`q = \\mu p_c |U|` (W/m²; p_c the elastic + asperity
+        contact pressure, U the disk velocity) is averaged over the accepted steps ending after
+        ``heat_map_start`` (s) into :attr:`CoupledResult.friction_heat_flux`.
 
         The film starts from the node pressure ``pressure`` (Pa, grid shape), by default steady at
         the reference attitude (the static pressure): the physical state of a slider settled on
@@ -451,12 +460,16 @@ class CoupledSlider:
         audit = EnergyAudit(eom, self.grid, self.body, self.ab.cond.p0, n)
         audit.record(q, v, t0, self._last_eval)
         rows = [{**self._row(t0, q, 0, 0), **audit.values()}]
+        heat_sum, heat_time = np.zeros(self.grid.shape), 0.0
         with progress("coupled dynamics", total=nsteps, logger=log) as prog:
             every = max(1, nsteps // 20)
             for k in range(nsteps):
                 t = t0 + k * dt
                 q, v, a, info = integ.step(t, q, v, a, dt)
                 audit.record(q, v, t + dt, self._last_eval)
+                if t + dt > heat_map_start + 1e-15 and self.interface is not None:
+                    heat_sum += dt * self._friction_heat_flux(self._last_eval.get("forces"))
+                    heat_time += dt
                 if (k + 1) % output_every == 0 or k + 1 == nsteps:
                     rows.append({**self._row(t + dt, q, info.iterations, info.halvings), **audit.values()})
                 if callback is not None:
@@ -470,7 +483,18 @@ class CoupledSlider:
         hist = {k: np.array([r[k] for r in rows]) for k in rows[0]}
         return CoupledResult(hist, self.q_ref + q, v, self._last_p(), nsteps, wall, dict(self.timings),
                              self._ref_info, n, dt, self.tr.factorizations - fac0,
-                             integ.force_evaluations, self._last_eval.get("forces") if self._last_eval else None)
+                             integ.force_evaluations, self._last_eval.get("forces") if self._last_eval else None,
+                             friction_heat_flux=(heat_sum / heat_time if heat_time > 0 else heat_sum)
+                             if self.interface is not None else None)
+
+    def _friction_heat_flux(self, f: InterfaceForces | None) -> np.ndarray:
+        """:math:`q = \\mu_f (p_{elastic} + p_{asperity}) |U|` (W/m², nodes): the Coulomb friction
+        of :class:`~tfc.dynamics.interface.InterfaceSolver` times the sliding speed (3-DOF: the
+        slider has no in-plane motion)."""
+        if f is None or self.interface is None:
+            return np.zeros(self.grid.shape)
+        s = self.interface
+        return self.interface_model.mu_f * (f.p_elastic + f.p_asperity) * np.hypot(s.Ux, s.Uy)
 
     # ------------------------------------------------------------------------------------
     def _embed(self, J3: np.ndarray) -> np.ndarray:
@@ -594,6 +618,7 @@ class CoupledSlider:
                "friction_x": f.friction_x if f else 0.0, "friction_y": f.friction_y if f else 0.0,
                "shear_x": f.shear_x if f else 0.0, "shear_y": f.shear_y if f else 0.0,
                "contact_cells": f.contact_cells if f else 0,
+               "friction_heat": float(np.sum(self._friction_heat_flux(f) * self.grid.cv_area)) if f else 0.0,
                "disk_height_transducer": 0.0 if zd is None else float(self.grid.interpolate(zd, xt, yt)),
                "iterations": its, "halvings": halv}
         if self.ndof == 6:

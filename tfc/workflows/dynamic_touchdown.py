@@ -46,7 +46,7 @@ import numpy as np
 
 from ..config.loader import SectionValues, validate_table
 from ..config.schema import Field as F, Section
-from ..errors import ConfigError, Problem
+from ..errors import ConfigError, ConvergenceError, CrashError, Problem
 from .base import WORKFLOWS, WorkflowResult
 
 log = logging.getLogger(__name__)
@@ -93,6 +93,11 @@ PROTOCOL = Section(TABLE, "Dynamic touch-down protocol (docs/dynamic_touchdown.m
       "evenly spaced over ± refine_span_mW about it (0: none).", min=0, max=50),
     F("refine_span_mW", "float", 5.0, "Half-width of the refined power range.", min=0.0, min_exclusive=True,
       max=500.0),
+    F("friction_heating", "bool", False, "Item 4: the time-mean frictional heat of each power's run enters the FE "
+      "body as an ABS surface source for a second coupled equilibrium and dynamic run at that power (beyond spec "
+      "§8.3, which neglects contact heating).", ),
+    F("friction_heat_partition", "float", 0.5, "Fraction of the frictional heat μ p U that flows into the slider "
+      "(TBC: the rest goes into the moving disk).", min=0.0, max=1.0),
     F("waterfall_powers_mW", "floats", [], "Powers shown in the spectra waterfall (empty: every power).",
       min=0.0, max=2000.0),
     F("engine", "choice", "serial", "Sweep engine of the powers' dynamic runs.",
@@ -269,8 +274,8 @@ def power_observables(hist: Mapping[str, np.ndarray], summary: Mapping[str, Any]
     * pitch and roll: mean and 3σ (the modulation);
     * contact force mean and peak, the fraction of the time in contact (contact force > 0);
     * friction force magnitude :math:`|F_f| = |(F_{fx}, F_{fy})|` mean and peak; adhesion force mean;
-    * frictional heat power :math:`q = \\sum_{cells} \\mu p_c |U| A = |F_f|\\,U` (W; U the disk speed at
-      the slider centre: the in-plane slider motion of a 3-DOF run is zero);
+    * frictional heat power :math:`q = \\sum_{nodes} \\mu p_c |U| A` (W; the run's ``friction_heat``
+      history; without it :math:`|F_f|\\,U` with U the disk speed at the slider centre);
     * AE: the slider's vertical velocity at the transducer, :math:`\\dot u_t` with
       :math:`u_t = h_t + z_{d,t}` (spacing + disk height there), band-passed to the air-bearing
       band; its mean square (``ae_band_energy_dB`` re 1 (mm/s)²) and its Welch spectrum;
@@ -306,8 +311,10 @@ def power_observables(hist: Mapping[str, np.ndarray], summary: Mapping[str, Any]
     row["friction_force_mean_mN"] = float(np.mean(ff)) * 1e3
     row["friction_force_peak_mN"] = float(np.max(ff)) * 1e3
     row["adhesion_force_mean_mN"] = float(np.mean(np.asarray(hist["adhesion_force"], float)[sel])) * 1e3
-    row["friction_heat_mean_mW"] = float(np.mean(ff)) * disk_speed * 1e3
-    row["friction_heat_peak_mW"] = float(np.max(ff)) * disk_speed * 1e3
+    # the run's own q = Σ μ p_c |U| A (history "friction_heat"), else |F_f| U at the slider centre
+    qf = np.asarray(hist["friction_heat"], float)[sel] if "friction_heat" in hist else ff * disk_speed
+    row["friction_heat_mean_mW"] = float(np.mean(qf)) * 1e3
+    row["friction_heat_peak_mW"] = float(np.max(qf)) * 1e3
     # AE: the slider's vertical motion at the transducer (the disk's own motion removed)
     u = np.asarray(hist["fh_transducer"], float) + np.asarray(hist.get("disk_height_transducer", 0.0), float)
     ts = t[sel]
@@ -446,11 +453,7 @@ def run_dynamic_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out
     """Workflow runner (``workflow = "dynamic-touchdown"``): writes a run record, returns the headline."""
     from ..coupling.continuation import PowerPath, PowerUnreachableError
     from ..coupling.loop import CoupledTFC
-    from ..io.records import RunRecord, config_hash
-    from ..progress import progress
-    from ..sweep.engines import make_engine
-    from ..sweep.worker import make_task
-    from .outputs import point_arrays
+    from ..io.records import RunRecord
     from .touchdown import run_touchdown
 
     p = plan(doc, base_dir)
@@ -471,29 +474,83 @@ def run_dynamic_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out
                 except PowerUnreachableError as exc:   # the other powers go on
                     failed[P] = str(exc).splitlines()[0]
                     log.warning("P = %g mW: no coupled equilibrium (%s); no dynamic run", P * 1e3, exc)
-            tasks = []
-            for P, pt in points.items():
-                npz = rec.write_npz(f"equilibria/equilibrium_{P * 1e3:08.3f}mW.npz", **point_arrays(pt))
-                d = power_doc(p, npz.resolve())
-                tasks.append(make_task(f"{P * 1e3:g}mW", config_hash(d), d, p.base_dir, rec.path / "powers",
-                                       None, ()))
         with rec.stage("dynamics"):
-            d = p.display
-            engine = make_engine(d["engine"], jobs=d["jobs"] or None,
-                                 scheduler=d["scheduler"] or None if d["engine"] == "dask" else None)
-            outcomes: dict[float, dict] = {}
-            by_id = {t["case_id"]: P for t, P in zip(tasks, points)}
-            with progress("dynamic runs", total=len(tasks), logger=log) as bar:
-                def on_result(out):
-                    outcomes[by_id[out["case_id"]]] = out
-                    bar.step(f"{out['case_id']}: {out['status']}")
-                engine.run(tasks, on_result)
+            outcomes = _dynamic_runs(rec, p, points, "")
+        heating: dict[float, dict] = {}
+        if p.display["friction_heating"]:
+            with rec.stage("friction heating"):
+                heating = _friction_heating(rec, p, model, points, outcomes)
         with rec.stage("write"):
-            headline = _write_outputs(rec, p, model, static, points, failed, outcomes)
+            headline = _write_outputs(rec, p, model, static, points, failed, outcomes, heating)
     return WorkflowResult(rec.path, headline)
 
 
-def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes) -> dict:
+def _dynamic_runs(rec, p: Plan, points: Mapping[float, Any], tag: str) -> dict[float, dict]:
+    """One dynamic run per equilibrium of ``points`` through the sweep engine of the protocol;
+    returns the engine outcomes by power (``status``, ``run_dir``, ``error``)."""
+    from ..io.records import config_hash
+    from ..progress import progress
+    from ..sweep.engines import make_engine
+    from ..sweep.worker import make_task
+    from .outputs import point_arrays
+
+    tasks, by_id = [], {}
+    for P, pt in points.items():
+        npz = rec.write_npz(f"equilibria/equilibrium_{P * 1e3:08.3f}mW{tag}.npz", **point_arrays(pt))
+        d = power_doc(p, npz.resolve())
+        cid = f"{P * 1e3:g}mW{tag}"
+        by_id[cid] = P
+        tasks.append(make_task(cid, config_hash(d), d, p.base_dir, rec.path / "powers", None, ()))
+    d = p.display
+    engine = make_engine(d["engine"], jobs=d["jobs"] or None,
+                         scheduler=(d["scheduler"] or None) if d["engine"] == "dask" else None)
+    outcomes: dict[float, dict] = {}
+    with progress(f"dynamic runs{tag.replace('_', ' ')}", total=len(tasks), logger=log) as bar:
+        def on_result(out):
+            outcomes[by_id[out["case_id"]]] = out
+            bar.step(f"{out['case_id']}: {out['status']}")
+        engine.run(tasks, on_result)
+    return outcomes
+
+
+def _friction_heating(rec, p: Plan, model, points: dict, outcomes: Mapping[float, dict]) -> dict[float, dict]:
+    """Item 4: the time-mean frictional heat flux of each power's run (``final_fields.npz``), times
+    ``friction_heat_partition``, enters the FE body as an ABS surface source for a new coupled
+    equilibrium at that power (warm-started from the first), and the dynamics runs again from it.
+    ``points`` is updated in place with the heated equilibria; returns, per heated power, the
+    first run's outcome, the unheated point and the heat into the slider."""
+    part = float(p.display["friction_heat_partition"])
+    heated: dict[float, Any] = {}
+    info: dict[float, dict] = {}
+    for P in sorted(outcomes):
+        out = outcomes[P]
+        if out.get("status") != "ok":
+            continue
+        with np.load(Path(out["run_dir"]) / "final_fields.npz") as z:
+            q = part * np.asarray(z["friction_heat_flux_W_m2"], float)
+        watts = float(np.sum(q * model.grid.cv_area))
+        if not watts > 0.0:
+            continue
+        try:
+            pt2 = model.equilibrium(P, warm=points[P], extra_source=q)
+        except (ConvergenceError, CrashError) as exc:   # the unheated result stays, the others go on
+            log.warning("P = %g mW: no coupled equilibrium with the frictional heat (%s); the unheated run is "
+                        "reported", P * 1e3, exc)
+            continue
+        info[P] = {"first_run": out, "unheated": points[P], "heat_W": watts}
+        heated[P] = pt2
+        log.info("P = %g mW: %.4g mW frictional heat into the slider: peak protrusion %+.4f nm, transducer FH "
+                 "%+.4f nm", P * 1e3, watts * 1e3, (pt2.protrusion.max() - points[P].protrusion.max()) * 1e9,
+                 (pt2.transducer_fh - points[P].transducer_fh) * 1e9)
+    if heated:
+        second = _dynamic_runs(rec, p, heated, "_heated")
+        for P, out in second.items():
+            info[P]["outcome"] = out
+            points[P] = heated[P]
+    return info
+
+
+def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heating=None) -> dict:
     from ..airbearing.conditions import OperatingConditions
 
     speed = OperatingConditions.from_case(p.case).speed
@@ -508,6 +565,14 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes) -> dic
                                "static_contact_force_mN": st["contact_force_mN"],
                                "peak_protrusion_nm": float(pt.protrusion.max()) * 1e9}
         out = outcomes.get(P)
+        heat = (heating or {}).get(P)
+        if heat is not None and "outcome" in heat:
+            # the run from the equilibrium with the frictional heat in the body replaces the first
+            u = heat["unheated"]
+            out = heat["outcome"]
+            row.update({"friction_heat_into_slider_mW": heat["heat_W"] * 1e3,
+                        "friction_heating_extra_protrusion_nm": float(pt.protrusion.max() - u.protrusion.max()) * 1e9,
+                        "friction_heating_fh_change_nm": (pt.transducer_fh - u.transducer_fh) * 1e9})
         if out is None or out["status"] != "ok":
             row["status"] = "failed"
             row["error"] = None if out is None else out.get("error")
@@ -518,6 +583,13 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes) -> dic
             band = ae_band((summ.get("air_bearing_modes") or {}).get("modes") or [], p.display["ae_band_kHz"])
         obs, sp = power_observables(hist, summ, settle=p.setup.stats_start, disk_speed=speed, band=band, static=st)
         row.update(obs)
+        if heat is not None and "outcome" in heat:
+            u = heat["unheated"]
+            h1, s1 = read_history(heat["first_run"]["run_dir"])
+            o1, _ = power_observables(h1, s1, settle=p.setup.stats_start, disk_speed=speed, band=band,
+                                      static={"fh_transducer_nm": u.transducer_fh * 1e9})
+            row["fh_transducer_mean_unheated_nm"] = o1["fh_transducer_mean_nm"]
+            row["contact_force_mean_unheated_mN"] = o1["contact_force_mean_mN"]
         row["status"] = "ok"
         row["steps_per_s"] = summ["run"]["steps_per_s"]
         rows.append(row)
@@ -560,6 +632,9 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes) -> dic
                                              if "energy_relative_residual" in r), default=None),
         "unstable_mode_powers_mW": [r["power_mW"] for r in ok if r.get("unstable_modes")],
         "failed_powers_mW": [r["power_mW"] for r in rows if r.get("status") != "ok"],
+        "friction_heating": {f"{r['power_mW']:g} mW": {k: r[k] for k in r if k.startswith("friction_heat")
+                                                       or k.endswith("_unheated_mN") or k.endswith("_unheated_nm")}
+                             for r in rows if "friction_heating_extra_protrusion_nm" in r} or None,
         "rows": rows, "power_runs": runs,
         "settings": {TABLE: p.display, "dynamics": p.setup.resolved, **model.grid_info(),
                      "fe_dofs": model.body.dofs, "case": p.case.name, "disk_speed_m_s": speed},
