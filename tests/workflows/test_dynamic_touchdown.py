@@ -55,6 +55,18 @@ def test_detect_touchdown_reports_the_chosen_detector():
     assert first["dynamic_touchdown_power_mW"] == det["ae"]["power_mW"]
 
 
+def test_a_baseline_in_contact_is_reported():
+    from tfc.workflows.dynamic_touchdown import baseline_warnings
+
+    disp = {"baseline_powers": 2}
+    flying = [{"power_mW": P, "contact_time_fraction": c} for P, c in ((0, 0.0), (20, 0.0), (60, 0.5))]
+    assert baseline_warnings(flying, disp) == []
+    touched = [{"power_mW": P, "contact_time_fraction": c} for P, c in ((0, 0.0), (65, 0.8), (75, 0.7))]
+    (w,) = baseline_warnings(touched, disp)
+    assert "[65]" in w and "baseline_powers" in w
+    assert "no power is left" in baseline_warnings(flying[:2], disp)[0]
+
+
 # ---- observables ------------------------------------------------------------------------------
 
 def test_band_pass_keeps_the_band_only():
@@ -127,6 +139,13 @@ def test_bad_input_errors_before_any_run(tmp_path, protocol, path, words):
     assert hits, [p.path for p in e.value.problems]
     assert words in hits[0].message
     assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())
+
+
+def test_every_protocol_problem_is_reported_at_once():
+    doc, base = _doc(powers_mW=[], sim_time_ms=0.001, settle_time_ms=0.002)
+    with pytest.raises(ConfigError) as e:
+        plan(doc, base)
+    assert {p.path for p in e.value.problems} == {"dynamic_touchdown.powers_mW", "dynamic_touchdown.sim_time_ms"}
 
 
 def test_a_case_without_contact_model_is_refused(tmp_path):

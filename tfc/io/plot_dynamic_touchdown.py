@@ -21,7 +21,7 @@ PANELS = (
     ("time in contact (–)", [("contact_time_fraction", "fraction", "o-")]),
     ("AE band energy (dB re 1 (mm/s)²)", [("ae_band_energy_dB", "band-passed velocity", "o-")]),
     ("friction heat (mW)", [("friction_heat_mean_mW", "mean", "o-")]),
-    ("air-bearing modes", [("min_damping_ratio", "min damping ratio", "o-")]),
+    ("air-bearing modes: smallest damping ratio (–)", [("min_damping_ratio", "min damping ratio", "o-")]),
 )
 
 

@@ -146,13 +146,20 @@ def plan(doc: Mapping[str, Any], base_dir: str | Path = ".") -> Plan:
     src = _case_source(doc, base_dir)
     case = workflow_case({**doc, "case": src}, base_dir)
     table = doc.get(TABLE, {})
-    disp, proto = validate_table(PROTOCOL, table)
     problems: list[Problem] = []
-    if proto.settle_time is not None and proto.sim_time is not None and proto.sim_time < proto.settle_time:
+    try:
+        disp, proto = validate_table(PROTOCOL, table)
+    except ConfigError as exc:     # reported together with the rules between the keys below
+        problems += exc.problems
+        disp, proto = None, None
+    raw = table if isinstance(table, Mapping) else {}
+    sim, settle = raw.get("sim_time_ms", 0.1), raw.get("settle_time_ms", 0.02)
+    if all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in (sim, settle)) and sim < settle:
         problems.append(Problem(f"{TABLE}.sim_time_ms", f"is shorter than the settling window settle_time_ms = "
-                                f"{disp['settle_time_ms']:g} ms; allowed: sim_time_ms >= settle_time_ms "
-                                f"(the statistics need at least as long as the transient they skip)",
-                                disp["sim_time_ms"]))
+                                f"{settle:g} ms; allowed: sim_time_ms >= settle_time_ms "
+                                f"(the statistics need at least as long as the transient they skip)", sim))
+    if disp is None:
+        raise ConfigError(problems)
     band = disp["ae_band_kHz"]
     if band and (len(band) != 2 or not band[0] < band[1]):
         problems.append(Problem(f"{TABLE}.ae_band_kHz", "must be [low_kHz, high_kHz] with low < high", band))
@@ -400,6 +407,21 @@ def detect_touchdown(rows: Sequence[Mapping[str, Any]], display: Mapping[str, An
     return out
 
 
+def baseline_warnings(rows: Sequence[Mapping[str, Any]], display: Mapping[str, Any]) -> list[str]:
+    """Say when the flying baseline is not flying: a baseline power already in contact makes every
+    rise threshold too high (add lower powers or lower ``baseline_powers``)."""
+    n = int(display["baseline_powers"])
+    base = sorted(rows, key=lambda r: r["power_mW"])[:n]
+    touched = [r["power_mW"] for r in base if (r.get("contact_time_fraction") or 0.0) > 0.0]
+    out = []
+    if touched:
+        out.append(f"baseline powers {touched} mW are already in contact: the flying baseline of the dynamic "
+                   f"touch-down rule is not flying; add lower powers or lower baseline_powers")
+    if len(rows) <= n:
+        out.append(f"{len(rows)} powers ran but baseline_powers = {n}: no power is left to detect a rise")
+    return out
+
+
 def backoff(rows: Sequence[Mapping[str, Any]], key: str) -> list[float | None]:
     """Slope of ``key`` vs power between neighbouring powers (nm/mW), one per row (None first):
     the "backoff" is where it flattens (the slider is pushed back by contact)."""
@@ -613,9 +635,16 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heatin
         Ps = sorted(spectra)
         rec.write_npz("spectra.npz", power_W=np.array(Ps), f_Hz=spectra[Ps[0]]["f_Hz"],
                       velocity_psd_dB_re_mm2_s2_Hz=np.array([spectra[P]["velocity_psd_dB_re_mm2_s2_Hz"] for P in Ps]))
-    td = static.touchdown_power
+    td, td_from = static.touchdown_power, "search"
+    if td is None and static.contact_powers:     # static_search = false: the first sweep power past it
+        td, td_from = static.contact_powers[0], "sweep"
+    warnings = baseline_warnings(ok, p.display)
+    for w in warnings:
+        log.warning("%s", w)
     summary = {
         "static_touchdown_power_mW": None if td is None else td * 1e3,
+        "static_touchdown_from": None if td is None else td_from,
+        "warnings": warnings,
         "static_criterion": static_criterion_name(p, model),
         "static_termination": static.search.get("termination"),
         "dynamic_touchdown_power_mW": det["dynamic_touchdown_power_mW"],
@@ -650,7 +679,7 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heatin
             rec.save_figure("waterfall.png", waterfall_figure({P * 1e3: spectra[P] for P in Ps}, band))
     head = {k: summary[k] for k in ("static_touchdown_power_mW", "dynamic_touchdown_power_mW",
                                     "dynamic_touchdown_reported_by", "static_criterion", "max_fh_drift_nm",
-                                    "failed_powers_mW", "rows")}
+                                    "max_energy_relative_residual", "failed_powers_mW", "warnings", "rows")}
     return head
 
 
