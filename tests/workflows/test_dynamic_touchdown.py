@@ -170,16 +170,25 @@ def test_a_bad_track_file_is_refused_before_any_run(tmp_path, text):
 
 # ---- end to end ---------------------------------------------------------------------------------
 
+def _smooth_doc(engine, powers):
+    doc, base = _doc(powers_mW=powers, sim_time_ms=0.01, settle_time_ms=0.002, engine=engine, jobs=1,
+                     static_search=False)
+    return apply_overrides(doc, {"dynamic_touchdown.dynamics.grid_nx": 17, "dynamic_touchdown.dynamics.grid_ny": 17,
+                                 "dynamic_touchdown.dynamics.disk": {"kind": "flat"}}), base
+
+
+@pytest.fixture(scope="module")
+def smooth_serial(tmp_path_factory):
+    doc, base = _smooth_doc("serial", [0.0, 30.0])
+    return run_workflow(doc, base_dir=base, out_root=tmp_path_factory.mktemp("smooth"))
+
+
 @pytest.mark.slow
-def test_smooth_disk_far_from_contact_stays_at_the_static_equilibrium(tmp_path):
+def test_smooth_disk_far_from_contact_stays_at_the_static_equilibrium(smooth_serial):
     """Flat disk, powers far from contact: every run stays at its coupled equilibrium (transducer
     spacing drift < 1e-3 nm over the run), so the dynamic curve is the static one and nothing
     rises (no dynamic touch-down)."""
-    doc, base = _doc(powers_mW=[0.0, 30.0], sim_time_ms=0.01, settle_time_ms=0.002, engine="serial",
-                     static_search=False)
-    doc = apply_overrides(doc, {"dynamic_touchdown.dynamics.grid_nx": 17, "dynamic_touchdown.dynamics.grid_ny": 17,
-                                "dynamic_touchdown.dynamics.disk": {"kind": "flat"}})
-    res = run_workflow(doc, base_dir=base, out_root=tmp_path)
+    res = smooth_serial
     rows = res.headline["rows"]
     assert [r["status"] for r in rows] == ["ok", "ok"]
     for r in rows:
@@ -191,6 +200,22 @@ def test_smooth_disk_far_from_contact_stays_at_the_static_equilibrium(tmp_path):
     assert res.headline["dynamic_touchdown_power_mW"] is None
     summary = json.loads((res.run_dir / "summary.json").read_text())
     assert summary["max_fh_drift_nm"] < 1e-3
+    # the energy audit closes; on a flat disk without contact nothing but the film and the
+    # dampers does work, and the slider at rest exchanges (almost) no energy
+    for e in summary["energy_balance"].values():
+        assert e["relative_residual"] < 1e-3
+        assert e["work_contact_pJ"] == 0.0 and e["work_tangential_pJ"] == 0.0
+
+
+@pytest.mark.slow
+def test_the_dask_engine_gives_the_serial_numbers(smooth_serial, tmp_path):
+    pytest.importorskip("distributed")
+    doc, base = _smooth_doc("dask", [30.0])
+    res = run_workflow(doc, base_dir=base, out_root=tmp_path)
+    (row,) = res.headline["rows"]
+    ref = smooth_serial.headline["rows"][1]
+    for key in ("fh_transducer_mean_nm", "fh_drift_nm", "min_spacing_mean_nm", "pitch_mean_urad"):
+        assert row[key] == ref[key], key
 
 
 @pytest.mark.slow
