@@ -67,6 +67,20 @@ def test_a_baseline_in_contact_is_reported():
     assert "no power is left" in baseline_warnings(flying[:2], disp)[0]
 
 
+def test_backoff_is_where_the_dynamic_fh_stops_following_the_static_slope():
+    from tfc.workflows.dynamic_touchdown import backoff_power
+
+    # static slopes -0.1 everywhere; dynamic -0.1, -0.1, -0.08, -0.02 (ratio 0.2 from 50 mW on)
+    static = {0: 10.0, 20: 8.0, 40: 6.0, 50: 5.0, 60: 4.0}
+    dyn = {0: 10.0, 20: 8.0, 40: 6.0, 50: 5.2, 60: 5.0}
+    rows = [{"power_mW": P, "static_fh_transducer_nm": static[P], "fh_transducer_mean_nm": dyn[P]} for P in static]
+    out = backoff_power(rows, 0.5)
+    assert out["power_mW"] == 50
+    assert out["slope_ratio"] == pytest.approx(0.2) and out["static_slope_nm_per_mW"] == pytest.approx(-0.1)
+    assert backoff_power(rows[:4], 0.5)["power_mW"] is None         # 0.8 of the static fall: not yet
+    assert backoff_power(rows, 0.1)["power_mW"] is None
+
+
 # ---- observables ------------------------------------------------------------------------------
 
 def test_band_pass_keeps_the_band_only():

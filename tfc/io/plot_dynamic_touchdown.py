@@ -44,6 +44,9 @@ def observables_figure(rows: Sequence[Mapping[str, Any]], summary: Mapping[str, 
         if pd is not None:
             ax.axvline(pd, color="C3", lw=1.2,
                        label=f"dynamic TD {pd:.1f} mW ({summary.get('dynamic_touchdown_reported_by')})")
+        back = (summary.get("backoff") or {}).get("power_mW")
+        if back is not None and ax is axes[0]:
+            ax.axvline(back, color="C2", ls=":", lw=1.2, label=f"backoff {back:.1f} mW")
         ax.set_title(title, fontsize=9)
         if len(handles) > 1 and ax is not axes[0]:
             ax.legend(handles=handles, fontsize=7)

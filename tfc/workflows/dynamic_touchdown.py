@@ -87,6 +87,9 @@ PROTOCOL = Section(TABLE, "Dynamic touch-down protocol (docs/dynamic_touchdown.m
     F("modulation_floor_nm", "float", 0.05, "Floor of the transducer-spacing 3σ detector.", min=0.0, max=10.0),
     F("ae_floor_dB", "float", 6.0, "Floor of the AE detector: dB above the baseline band energy.", min=0.0,
       max=100.0),
+    F("backoff_fraction", "float", 0.5, "Backoff: the dynamic FH-vs-power slope has fallen below this fraction "
+      "of the static equilibria's slope over the same interval.", min=0.0, min_exclusive=True, max=1.0,
+      max_exclusive=True),
     F("ae_band_kHz", "floats", [], "AE band [low, high]; empty: from the air-bearing modes of the lowest power "
       "(0.5 × lowest to 1.5 × highest mode frequency).", min=0.0, max=1e5),
     F("refine_powers", "int", 0, "Powers added around the static touch-down power (a refining search): "
@@ -422,7 +425,7 @@ def baseline_warnings(rows: Sequence[Mapping[str, Any]], display: Mapping[str, A
     return out
 
 
-def backoff(rows: Sequence[Mapping[str, Any]], key: str) -> list[float | None]:
+def fh_slopes(rows: Sequence[Mapping[str, Any]], key: str) -> list[float | None]:
     """Slope of ``key`` vs power between neighbouring powers (nm/mW), one per row (None first):
     the "backoff" is where it flattens (the slider is pushed back by contact)."""
     out: list[float | None] = [None]
@@ -430,6 +433,25 @@ def backoff(rows: Sequence[Mapping[str, Any]], key: str) -> list[float | None]:
         ya, yb = a.get(key), b.get(key)
         out.append(None if ya is None or yb is None or b["power_mW"] == a["power_mW"]
                    else (yb - ya) / (b["power_mW"] - a["power_mW"]))
+    return out
+
+
+def backoff_power(rows: Sequence[Mapping[str, Any]], fraction: float) -> dict[str, Any]:
+    """The "backoff" of the FH-vs-power curve: the first interval between neighbouring powers in
+    which the dynamic mean transducer FH falls by less than ``fraction`` × the static
+    equilibria's fall (``fh_transducer_mean_nm`` against ``static_fh_transducer_nm``): the
+    slider is pushed back by contact more than the statics predicts. Reported at the interval's
+    lower power (the last one still on the static slope). Returns ``{"power_mW",
+    "slope_nm_per_mW", "static_slope_nm_per_mW", "slope_ratio"}`` (None where nothing backs off)."""
+    out: dict[str, Any] = {"power_mW": None, "slope_nm_per_mW": None, "static_slope_nm_per_mW": None,
+                           "slope_ratio": None}
+    dyn, sta = fh_slopes(rows, "fh_transducer_mean_nm"), fh_slopes(rows, "static_fh_transducer_nm")
+    for a, sd, ss in zip(rows[:-1], dyn[1:], sta[1:]):
+        if sd is None or ss is None or not ss < 0.0:
+            continue
+        if sd / ss < fraction:
+            out.update(power_mW=a["power_mW"], slope_nm_per_mW=sd, static_slope_nm_per_mW=ss, slope_ratio=sd / ss)
+            break
     return out
 
 
@@ -626,9 +648,10 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heatin
         rows.append({"power_mW": P * 1e3, "status": "no equilibrium", "error": msg})
     rows.sort(key=lambda r: r["power_mW"])
     ok = [r for r in rows if r.get("status") == "ok"]
-    for r, s in zip(ok, backoff(ok, "fh_transducer_mean_nm")):
+    for r, s in zip(ok, fh_slopes(ok, "fh_transducer_mean_nm")):
         r["fh_slope_nm_per_mW"] = s
     det = detect_touchdown(ok, p.display, model.suspension.preload)
+    back = backoff_power(ok, float(p.display["backoff_fraction"]))
     cols = _columns(rows)
     rec.write_csv("observables.csv", cols, [[_cell(r.get(c)) for c in cols] for r in rows])
     if spectra:
@@ -649,6 +672,7 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heatin
         "static_termination": static.search.get("termination"),
         "dynamic_touchdown_power_mW": det["dynamic_touchdown_power_mW"],
         "dynamic_touchdown_reported_by": det["reported_by"],
+        "backoff": back,
         "detectors": {k: det[k] for k in DETECTORS},
         "rule": {k: p.display[k] for k in ("detect_by", "baseline_powers", "rise_factor", "modulation_floor_nm",
                                            "ae_floor_dB", "contact_fraction")},
