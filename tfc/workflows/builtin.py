@@ -22,6 +22,7 @@ WORKFLOW_MODULES = [
     "tfc.workflows.fit_body",
     "tfc.workflows.two_dof",
     "tfc.workflows.dynamics",
+    "tfc.workflows.dynamic_touchdown",
 ]
 
 for _m in WORKFLOW_MODULES:
