@@ -239,9 +239,12 @@ class _Solvers:
         self.setups = 0
         self.iterations = 0
 
-    def set_system(self, system: HeatSystem) -> None:
+    def set_system(self, system: HeatSystem, keep_preconditioners: bool = False) -> None:
+        """Use ``system`` from now on; ``keep_preconditioners``: its operators differ a little from
+        the previous ones' (a quasi-static ABS update), whose preconditioners still serve."""
         self.sys = system
-        self._prec: dict[Any, Any] = {}
+        if not keep_preconditioners:
+            self._prec: dict[Any, Any] = {}
         self._A: tuple | None = None
 
     def _bin(self, ratio: float):
@@ -503,7 +506,7 @@ def integrate(system: HeatSystem, waveform: Waveform, theta0: np.ndarray, contro
                 new = update(t, theta)
                 if new is not None:
                     sysm = new
-                    solvers.set_system(new)
+                    solvers.set_system(new, keep_preconditioners=True)
                     updates.append({"time_s": t})
                     r_now = rate(theta, P_now)
                     L_now = sysm.loss_rates(theta)
