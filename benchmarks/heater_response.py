@@ -11,6 +11,7 @@ Usage::
 
     python benchmarks/heater_response.py [--resolution 1.1] [--power-mW 40] [--htc 1e5]
                                          [--scheme bdf2] [--tolerance 1e-4] [--t-end-ms 10]
+                                         [--capacity consistent|lumped] [--solver-tol 1e-11]
 
 ``--resolution 1.1`` gives 150k elastic DOFs (``SliderBody.dofs``; 50k temperature DOFs).
 Timings depend on the machine load (the development machine is shared).
@@ -52,18 +53,20 @@ def main() -> None:
     ap.add_argument("--scheme", default="bdf2")
     ap.add_argument("--tolerance", type=float, default=1e-4)
     ap.add_argument("--t-end-ms", type=float, default=10.0)
+    ap.add_argument("--capacity", default="consistent", choices=("consistent", "lumped"))
+    ap.add_argument("--solver-tol", type=float, default=1e-11, help="relative CG residual per step")
     a = ap.parse_args()
 
     def emit(name, value, unit, **extra):
         print(json.dumps({"name": name, "value": value, "unit": unit, "model": a.model,
-                          "resolution": a.resolution, "thermal_dofs": int(body.cond.n),
+                          "resolution": a.resolution, "capacity": a.capacity, "solver_tol": a.solver_tol, "thermal_dofs": int(body.cond.n),
                           "elastic_dofs": int(body.dofs), **extra}), flush=True)
 
     t0 = time.perf_counter()
     model = BODY_MODELS.get(a.model)(mesh_resolution=a.resolution)
     body = SliderBody(model)
     grid = ABSGrid.uniform(model.length, model.width, 201, 201)
-    tr = BodyTransient(body, abs_field(grid, a.htc))
+    tr = BodyTransient(body, abs_field(grid, a.htc), capacity=a.capacity)
     emit("setup", time.perf_counter() - t0, "s")
     x, y = model.transducer
     t1 = time.perf_counter()
@@ -71,7 +74,8 @@ def main() -> None:
     emit("protrusion_probe_elastic_solve", time.perf_counter() - t1, "s")
     P = a.power_mW * 1e-3
     c0, t2 = time.process_time(), time.perf_counter()
-    res = tr.run(PowerStep(0.0, P), StepControl(t_end=a.t_end_ms * 1e-3, dt_initial=1e-8, tolerance=a.tolerance),
+    res = tr.run(PowerStep(0.0, P), StepControl(t_end=a.t_end_ms * 1e-3, dt_initial=1e-8, tolerance=a.tolerance,
+                                                         solver_tol=a.solver_tol),
                  a.scheme, probes={"protrusion": g, "transducer": tr.temperature_probe(x, y)})
     wall, cpu = time.perf_counter() - t2, time.process_time() - c0
     emit("transient_step_wall", wall, "s", scheme=a.scheme, t_end_ms=a.t_end_ms, goal_s=60.0)
