@@ -508,8 +508,11 @@ def integrate(system: HeatSystem, waveform: Waveform, theta0: np.ndarray, contro
                     sysm = new
                     solvers.set_system(new, keep_preconditioners=True)
                     updates.append({"time_s": t})
-                    r_now = rate(theta, P_now)
-                    L_now = sysm.loss_rates(theta)
+                    # the rate jumps with the operator: restart the multistep history (as at a
+                    # power jump) but keep the step size
+                    dt_keep = dt
+                    restart()
+                    dt = dt_keep
         if at_jump:
             P_now = waveform.right_power(t)
             dt_keep = dt
