@@ -638,6 +638,7 @@ class CoupledSlider:
         qa = self.q_ref + q
         att = self.attitude(qa)
         h = e["h"]
+        added = e["added"]
         zd = self.disk_height(t)
         h_mean = h if zd is None else h + zd           # spacing to the disk mean plane
         f = e["forces"]
