@@ -298,7 +298,7 @@ def test_spacing_scan_traces_the_fold_into_heavy_contact_case3():
 
     case = load_case("builtin:femto-tfc", KE_CASE)
     iface = InterfaceParameters.from_dict({**KE, "preset": "dissertation-case-3"})
-    pb = static_problem_from_case(case)
+    pb = static_problem(case)
     ab = ContactAwareAirBearing(pb.slider, make_grid(pb.slider, N, N, "graded"), _cond(pb, 2650.0),
                                 pb.slip_model, interface=iface, shear_moment=False)
     scan = equilibria_in_spacing(ab, pb.suspension, np.linspace(2.0e-9, 8.0e-9, 13),

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tfc.airbearing.setup import make_grid, static_problem_from_case
+from tfc.airbearing.setup import make_grid
+from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.energy import ENERGY_FIELDS, energy_balance
@@ -15,7 +16,7 @@ from tfc.dynamics.slider_eom import SliderBody, Suspension
 
 @pytest.fixture(scope="module")
 def free_oscillation(mtp_case):
-    pb = static_problem_from_case(mtp_case)
+    pb = static_problem(mtp_case)
     grid = make_grid(pb.slider, 17, 17, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial, tol=1e-8)

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tfc.airbearing.setup import make_grid, static_problem_from_case
+from tfc.airbearing.setup import make_grid
+from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.newmark import NewmarkParameters
@@ -29,7 +30,7 @@ def test_series_interpolates_in_time_and_holds_its_ends(tmp_path):
 
 
 def test_heater_step_while_flying_settles_on_the_final_protrusion(mtp_case):
-    pb = static_problem_from_case(mtp_case)
+    pb = static_problem(mtp_case)
     grid = make_grid(pb.slider, 25, 25, "graded")
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res0 = ab.solve_attitude(pb.suspension, pb.initial, tol=1e-8)

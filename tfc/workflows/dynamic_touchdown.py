@@ -182,9 +182,9 @@ def plan(doc: Mapping[str, Any], base_dir: str | Path = ".") -> Plan:
     if isinstance(iface, Mapping) and "air_shear" not in iface:
         # the air shear acts in the dynamics as in the static balance the runs start from (the
         # static solver's shear moment), so that a flying run starts in its equilibrium
-        from ..airbearing.setup import static_problem_from_case
+        from ..assembly import static_problem
 
-        dyn["interface"] = {**iface, "air_shear": bool(static_problem_from_case(case).shear_moment)}
+        dyn["interface"] = {**iface, "air_shear": bool(static_problem(case).shear_moment)}
     step_ns = float(dyn.get("step_ns", 100.0)) if isinstance(dyn.get("step_ns", 100.0), (int, float)) else 100.0
     total_us = (proto.settle_time + proto.sim_time) * 1e6
     # whole steps: the run length is rounded to the step (the statistics window keeps its start)
@@ -231,9 +231,10 @@ def _check_interface(setup, case, disp) -> None:
         raise ConfigError([Problem(f"{path}.asperity_model", "no contact law: with asperity_model = \"none\" "
                                    "elastic must be true", "none")])
     if disp["static_criterion"] == "contact-onset":
-        from ..airbearing.setup import static_problem_from_case, interface_active
+        from ..airbearing.setup import interface_active
+        from ..assembly import static_problem
 
-        if not interface_active(static_problem_from_case(case).interface):
+        if not interface_active(static_problem(case).interface):
             raise ConfigError([Problem(f"{TABLE}.static_criterion", "contact-onset needs an [interface] "
                                        "contact_model other than \"none\" in the case", "contact-onset")])
 
