@@ -11,7 +11,7 @@ from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.energy import ENERGY_FIELDS, energy_balance
-from tfc.dynamics.slider_eom import SliderBody, Suspension
+from tfc.dynamics.slider_eom import RigidSlider, Suspension
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +21,7 @@ def free_oscillation(mtp_case):
     ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
     res = ab.solve_attitude(pb.suspension, pb.initial, tol=1e-8)
     t51 = Suspension.table_5_1()
-    cs = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(
+    cs = CoupledSlider(ab, RigidSlider.femto(), dynamic_suspension(
         pb.suspension, k_z=t51.k_z, c_z=t51.c_z, k_pitch=t51.k_pitch, k_roll=t51.k_roll, c_pitch=t51.c_pitch,
         c_roll=t51.c_roll), pb.suspension, None)
     cs.reference_from_static(res)

@@ -11,7 +11,7 @@ from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
 from tfc.dynamics.newmark import NewmarkParameters
 from tfc.dynamics.protrusion_series import ProtrusionSeries
-from tfc.dynamics.slider_eom import SliderBody, Suspension
+from tfc.dynamics.slider_eom import RigidSlider, Suspension
 from tfc.errors import ConfigError
 
 
@@ -45,7 +45,7 @@ def test_heater_step_while_flying_settles_on_the_final_protrusion(mtp_case):
     g = 0.6
     nm = NewmarkParameters(beta=(g + 0.5) ** 2 / 4, gamma=g, solver="quasi-newton", rtol=1e-12,
                            atol=[1e-14, 1e-11, 1e-11], max_iter=12, max_halvings=6)
-    cs = CoupledSlider(ab, SliderBody.femto(), dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z,
+    cs = CoupledSlider(ab, RigidSlider.femto(), dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z,
                                                                   k_pitch=t51.k_pitch, k_roll=t51.k_roll,
                                                                   c_pitch=t51.c_pitch, c_roll=t51.c_roll),
                        pb.suspension, None, newmark=nm, protrusion=series)
