@@ -609,9 +609,16 @@ class CoupledSlider:
         last_if[0] = forces
         self.timings["interface"] += time.perf_counter() - t2
         Q = generalized_from_abs_fields(self.grid, self.body, trac_n, tx, ty, ndof=self.ndof)
-        if self.ndof == 3 and tx is not None:   # x, y held at the pivot: the moment of its reaction
-            Q[1:3] += pivot_reaction(self.body, self.grid.integrate(tx), self.grid.integrate(ty))
+        Q_tangential = None   # friction + air shear (+ the pivot's reaction to them): the energy audit's group
+        if tx is not None:
+            Q_tangential = generalized_from_abs_fields(self.grid, self.body, np.zeros(self.grid.shape), tx, ty,
+                                                       ndof=self.ndof)
+            if self.ndof == 3:   # x, y held at the pivot: the moment of its reaction
+                R = pivot_reaction(self.body, self.grid.integrate(tx), self.grid.integrate(ty))
+                Q[1:3] += R
+                Q_tangential[1:3] += R
         self._pending = {"state": state, "sol": sol, "p": p, "h": h, "forces": forces, "att": att, "added": added,
+                         "Q_tangential": Q_tangential,
                          "air_force": float(np.sum((p - self.ab.cond.p0) * self.grid.cv_area))}
         return Q
 

@@ -18,7 +18,8 @@ of the slider (the air-bearing dissipation, the squeeze-film damping), :math:`-W
 suspension's. Each group's generalized force comes from its ABS tractions
 (:func:`~tfc.dynamics.slider_eom.generalized_from_abs_fields`): air :math:`p - p_0`, contact
 :math:`p_{elastic} + p_{asperity}`, adhesion :math:`-p_{adhesion}`, tangential
-:math:`(\\tau_x, \\tau_y)` (friction + air shear); the suspension's linear law
+:math:`(\\tau_x, \\tau_y)` (friction + air shear, with the pivot's reaction to them in the 3-DOF
+model); the suspension's linear law
 :math:`Q_s = Q_{s0} - K_s q - C_s\\dot q` splits into the spring (potential
 :math:`V = -Q_{s0}\\cdot q + \\tfrac12 q^T K_s q`) and the damper.
 """
@@ -50,9 +51,11 @@ class EnergyAudit:
         if f is not None:
             out["contact"] = generalized_from_abs_fields(g, b, f.p_elastic + f.p_asperity, ndof=n)
             out["adhesion"] = generalized_from_abs_fields(g, b, -f.p_adhesion, ndof=n)
-            out["tangential"] = generalized_from_abs_fields(g, b, np.zeros(g.shape), f.tau_x, f.tau_y, ndof=n)
         else:
-            out["contact"] = out["adhesion"] = out["tangential"] = np.zeros(n)
+            out["contact"] = out["adhesion"] = np.zeros(n)
+        # friction + air shear, with the pivot's reaction to them in the 3-DOF model (as in the step)
+        qt = ev.get("Q_tangential")
+        out["tangential"] = np.zeros(n) if qt is None else np.asarray(qt, float)
         out["damping"] = -self.eom.C_susp @ v
         out["inertial"] = self.eom.inertial_forces(q, v, t)
         return out

@@ -1097,7 +1097,7 @@ def cml_to_case_dict(rail_path: str | Path, run_path: str | Path,
     interface = cml_interface_table(run)
     if interface is not None:
         case["interface"] = interface
-    # the momentum accommodation enters the shear (OperatingConditions.from_case)
+    # the momentum accommodation enters the shear (tfc.assembly.operating_conditions)
     case["heat"] = {"momentum_accommodation": _r(min(run.accommodation, 1.0))}
     # the body calibrated on the public CML/ANSYS result (issue 12, docs/fem.md Calibration)
     case["body"] = {"model": CML_BODY_MODEL}

@@ -140,7 +140,7 @@ def plan(doc: Mapping[str, Any], base_dir: str | Path = ".") -> Plan:
     """Validate a ``dynamic-touchdown`` document completely (the case, the protocol, the nested
     dynamics table, the track file, the interface) and return its :class:`Plan`; raises one
     :class:`~tfc.errors.ConfigError` with every problem. Nothing is solved."""
-    from ..airbearing.conditions import OperatingConditions
+    from ..assembly import operating_conditions
     from ..dynamics.config import build_track
     from ..dynamics.run_config import parse_dynamics_table
     from .cases import workflow_case
@@ -193,7 +193,7 @@ def plan(doc: Mapping[str, Any], base_dir: str | Path = ".") -> Plan:
     dyn["stats_start_us"] = proto.settle_time * 1e6
     dyn["protrusion"] = {"source": "none"}
     try:
-        setup = parse_dynamics_table(dyn, base_dir, disk_speed=OperatingConditions.from_case(case).speed)
+        setup = parse_dynamics_table(dyn, base_dir, disk_speed=operating_conditions(case).speed)
     except ConfigError as exc:
         raise ConfigError([_nested(p) for p in exc.problems]) from None
     if setup.disk["kind"] in ("synthetic", "track"):
@@ -596,9 +596,9 @@ def _friction_heating(rec, p: Plan, model, points: dict, outcomes: Mapping[float
 
 
 def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heating=None) -> dict:
-    from ..airbearing.conditions import OperatingConditions
+    from ..assembly import operating_conditions
 
-    speed = OperatingConditions.from_case(p.case).speed
+    speed = operating_conditions(p.case).speed
     rows, spectra, runs = [], {}, {}
     band = None
     for P in sorted(points):
