@@ -41,7 +41,7 @@ def main() -> None:
 
     from tfc.config.loader import validate_table
     from tfc.coupling.continuation import PowerPath, scan_crossing
-    from tfc.coupling.loop import CoupledTFC
+    from tfc.assembly import coupled_loop
     from tfc.workflows.base import load_workflow
     from tfc.workflows.cases import workflow_case
     from tfc.workflows.touchdown import PROTOCOL, run_touchdown
@@ -59,7 +59,7 @@ def main() -> None:
     if a.tolerance is not None:
         td_doc["tolerance_mW"] = a.tolerance
     _, proto = validate_table(PROTOCOL, td_doc)
-    model = CoupledTFC(case)
+    model = coupled_loop(case)
     tags = {"grid": model.grid.describe(), "fe_dofs": model.body.dofs, "workflow": Path(a.workflow).name}
     threshold = proto.threshold * 1e9
 

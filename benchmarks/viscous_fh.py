@@ -29,14 +29,14 @@ def main() -> None:
 
     from tfc.config import load_case
     from tfc.coupling.continuation import PowerPath
-    from tfc.coupling.loop import CoupledTFC
+    from tfc.assembly import coupled_loop
     from tfc.heat import HeatOptions
 
     powers = [float(p) * 1e-3 for p in a.powers.split(",")]
     for name in a.cases.split(","):
         case = load_case(f"builtin:{name}", {"solver.grid_nx": a.grid, "solver.grid_ny": a.grid,
                                              "body.overrides": {"mesh_resolution": a.mesh_resolution}})
-        model = CoupledTFC(case)
+        model = coupled_loop(case)
         tags = {"case": name, "grid": model.grid.describe(), "fe_dofs": model.body.dofs}
         for heat in a.models.split(","):
             t0 = time.process_time()

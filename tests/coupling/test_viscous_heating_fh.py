@@ -8,7 +8,7 @@ import pytest
 
 from tfc.config import load_case
 from tfc.coupling.continuation import PowerPath
-from tfc.coupling.loop import CoupledTFC
+from tfc.assembly import coupled_loop
 from tfc.heat import HeatOptions
 
 
@@ -17,7 +17,7 @@ from tfc.heat import HeatOptions
 def test_viscous_heating_changes_fh_by_less_than_a_few_percent(name):
     case = load_case(f"builtin:{name}", {"solver.grid_nx": 49, "solver.grid_ny": 49,
                                          "body.overrides": {"mesh_resolution": 0.5}})
-    model = CoupledTFC(case)
+    model = coupled_loop(case)
     P = 30e-3
     for heat in ("chen", "ju"):
         off = PowerPath(model, HeatOptions(model=heat, viscous_couette=False, viscous_poiseuille=False)).solve(P)

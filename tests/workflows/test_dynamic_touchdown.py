@@ -284,9 +284,9 @@ def test_an_abs_surface_source_adds_protrusion_linearly():
     the protrusion there, in proportion to its power (linear thermoelasticity; the flying
     coupling changes the HDI film coefficients only slightly)."""
     from tfc.config import load_case
-    from tfc.coupling.loop import CoupledTFC
+    from tfc.assembly import coupled_loop
 
-    m = CoupledTFC(load_case("builtin:femto-tfc", {"solver.grid_nx": 33, "solver.grid_ny": 33,
+    m = coupled_loop(load_case("builtin:femto-tfc", {"solver.grid_nx": 33, "solver.grid_ny": 33,
                                                    "body.overrides": {"mesh_resolution": 0.4}}))
     base = m.equilibrium(0.02)
     same = m.equilibrium(0.02, warm=base, extra_source=np.zeros(m.grid.shape))

@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_quick_start_touchdown_matches_a_dense_scan_at_97():
     from tfc.config.loader import validate_table
     from tfc.coupling.continuation import PowerPath, scan_crossing
-    from tfc.coupling.loop import CoupledTFC
+    from tfc.assembly import coupled_loop
     from tfc.workflows.base import load_workflow
     from tfc.workflows.cases import workflow_case
     from tfc.workflows.touchdown import PROTOCOL, SPACING_TOLERANCE, run_touchdown
@@ -22,7 +22,7 @@ def test_quick_start_touchdown_matches_a_dense_scan_at_97():
     doc["overrides"].update({"solver.grid_nx": 97, "solver.grid_ny": 97})
     case = workflow_case(doc, base)
     _, proto = validate_table(PROTOCOL, doc["touchdown"])
-    model = CoupledTFC(case)
+    model = coupled_loop(case)
     out = run_touchdown(case, proto, model)
     td = out.touchdown_point
     assert out.search["termination"] == "crossing"

@@ -505,7 +505,7 @@ def run_dynamic_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out
     config = {"workflow": NAME, "case": p.case.resolved(), TABLE: {**p.display, "dynamics": p.setup.resolved}}
     with RunRecord.create(NAME, config, out_root, base_dir=p.case.base_dir) as rec:
         with rec.stage("setup"):
-            model = CoupledTFC(p.case, grid=(p.setup.grid_nx, p.setup.grid_ny))
+            model = coupled_loop(p.case, grid=(p.setup.grid_nx, p.setup.grid_ny))
         with rec.stage("static"):
             td_proto = _static_protocol(p, model.contact_aware)
             static = run_touchdown(p.case, td_proto, model)

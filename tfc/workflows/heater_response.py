@@ -164,7 +164,7 @@ def run_heater_response(doc: dict, *, base_dir: Path = Path("."), out_root=None)
     mode = disp["mode"]
     with RunRecord.create("heater-response", config, out_root, base_dir=case.base_dir) as rec:
         with rec.stage("setup"):
-            model = CoupledTFC(case)
+            model = coupled_loop(case)
         path = PowerPath(model)
         if mode == "step-up":
             wave, P_ref = PowerStep(pr.base_power, pr.power), pr.power
