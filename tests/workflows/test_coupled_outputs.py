@@ -191,3 +191,24 @@ def test_touchdown_grid_check_falls_back_below_a_crashing_companion():
     # min-spacing error 0.3 nm over |d(min spacing)/dP| at 40 mW
     slope = derivative_curve([r["power_mW"] for r in rows], [r["min_spacing_nm"] for r in rows])[3]
     assert slope < 0 and est["touchdown_power_error_mW"] == pytest.approx(0.3 / abs(slope), rel=1e-12)
+
+
+def test_models_that_coincide_are_not_counted_as_unresolved_differences():
+    """Ju and Zhou equal Chen at 0 mW (no heat, no viscous source) on every grid: a zero
+    difference with a zero error is nothing to resolve; a real one is judged against its error."""
+    from tfc.workflows.coupled_outputs import grid_columns, grid_summary
+
+    def est(fine, coarse):
+        return {"power_mW": 0.0, "order": 1.0, "error_fh_transducer_nm": abs(fine - coarse),
+                "fine": {"fh_transducer_nm": fine},
+                "air_bearing": {"discretization": "49x49", "ratio": 2.0, "coarse": {"fh_transducer_nm": coarse}}}
+
+    base = est(10.47, 10.83)
+    same = grid_columns(est(10.47, 10.83), base, 0.0, False)
+    assert same["fh_diff_grid_error_nm"] == 0.0 and same["fh_diff_resolved"] is None
+    real = grid_columns(est(10.60, 10.95), base, 0.13, False)   # Δ 0.13 nm, its error 0.01 nm
+    assert real["fh_diff_resolved"] is True
+    tiny = grid_columns(est(10.475, 10.85), base, 0.005, False)  # Δ 0.005 nm, its error 0.015 nm
+    assert tiny["fh_diff_resolved"] is False
+    rows = [{**same, "fh_diff_nm": 0.0}, {**real, "fh_diff_nm": 0.13}, {**tiny, "fh_diff_nm": 0.005}]
+    assert grid_summary(rows)["fh_diffs_unresolved"] == 1

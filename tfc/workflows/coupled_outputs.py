@@ -202,11 +202,13 @@ def comparison_extras(models_by_T: dict[float, Any], results: dict[tuple[str, fl
 def grid_columns(est: dict | None, base: dict | None, fh_diff_nm: float | None, is_baseline: bool) -> dict[str, Any]:
     """Grid-error columns of a comparison row: the estimated error of the transducer FH and of
     its difference to the baseline, and whether that difference is resolved (larger than its
-    error; ``None`` when unknown or for the baseline itself)."""
+    error; ``None`` when unknown, for the baseline itself, or where the two models coincide on
+    both discretizations, e.g. models that differ only in heat transfer at 0 mW)."""
     err = None if est is None else est.get("error_fh_transducer_nm")
     d_err = None if est is None or base is None or is_baseline else difference_error(est, base)
+    same = d_err is not None and d_err <= 1e-12 and abs(fh_diff_nm) <= 1e-12
     return {"grid_error_fh_nm": err, "fh_diff_grid_error_nm": d_err,
-            "fh_diff_resolved": None if d_err is None else bool(abs(fh_diff_nm) > d_err)}
+            "fh_diff_resolved": None if d_err is None or same else bool(abs(fh_diff_nm) > d_err)}
 
 
 def grid_summary(rows: list[dict]) -> dict[str, Any]:

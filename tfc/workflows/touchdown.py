@@ -175,12 +175,16 @@ def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=
             # find_touchdown reports each evaluation (its own progress task): one line per search step
             res = find_touchdown(f, lo, hi, threshold=threshold, tol=protocol.tolerance,
                                  value_tol=value_tol, max_power=protocol.max_power, logger=log, known=known)
-            # the last flying power before the threshold (the bracket's low end) when it is within
-            # the tolerances; else the evaluated power the search chose (always flying, never a crash)
+            # the last flying power before the threshold (the bracket's low end) when its spacing is
+            # within the value tolerance (or, with no value tolerance, the bracket within the power
+            # tolerance); else the evaluated power the search chose (always flying, never a crash),
+            # so that the reported minimum spacing is never more than value_tol above the threshold
+            # where a flying point at or below it exists
             a, b = res.bracket
             fa = known.get(a)
             close = fa is not None and value_tol is not None and fa - threshold <= value_tol
-            td_power = a if (b - a <= protocol.tolerance * (1 + 1e-9) or close) else res.power
+            narrow = value_tol is None and b - a <= protocol.tolerance * (1 + 1e-9)
+            td_power = a if (close or narrow) else res.power
             td_point = path.points[td_power]
             search = {k: v for k, v in res.summary().items()
                       if k in ("touchdown_estimate_mW", "bracket_low_mW", "bracket_high_mW", "evaluations",
