@@ -32,6 +32,7 @@ def main() -> None:
     ap.add_argument("--tolerance", type=float, default=None, help="tolerance_mW (default: the workflow's)")
     ap.add_argument("--grid-check", action="store_true", help="also the workflow's grid-error estimate")
     ap.add_argument("--no-scan", action="store_true")
+    ap.add_argument("--no-search", action="store_true", help="only the dense scan (the reference)")
     ap.add_argument("--log", action="store_true", help="log the search and scan steps to stderr")
     a = ap.parse_args()
     if a.log:
@@ -40,7 +41,6 @@ def main() -> None:
         logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S")
 
     from tfc.config.loader import validate_table
-    from tfc.coupling.continuation import PowerPath, scan_crossing
     from tfc.coupling.loop import CoupledTFC
     from tfc.workflows.base import load_workflow
     from tfc.workflows.cases import workflow_case
@@ -63,6 +63,8 @@ def main() -> None:
     tags = {"grid": model.grid.describe(), "fe_dofs": model.body.dofs, "workflow": Path(a.workflow).name}
     threshold = proto.threshold * 1e9
 
+    if a.no_search:
+        return scan(a, model, proto, tags, None)
     w0, c0 = time.perf_counter(), time.process_time()
     out = run_touchdown(case, proto, model)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
@@ -84,26 +86,32 @@ def main() -> None:
              at_power_mW=grid and grid["power_mW"], error_min_spacing_nm=grid and grid["error_min_spacing_nm"],
              error_fh_transducer_nm=grid and grid["error_fh_transducer_nm"],
              wall_s=round(time.perf_counter() - w0, 1), cpu_s=round(time.process_time() - c0, 1), **tags)
-    if a.no_scan:
-        return
+    if not a.no_scan:
+        scan(a, model, proto, tags, (P_td, s_td))
+
+
+def scan(a, model, proto, tags, searched) -> None:
+    """The dense scan and, after a search, its comparison with the searched power."""
+    from tfc.coupling.continuation import PowerPath, scan_crossing
+    from tfc.coupling.resolution import quantities
 
     path = PowerPath(model, min_step=0.5 * proto.tolerance)
     w0, c0 = time.perf_counter(), time.process_time()
-    scan = scan_crossing(path, a.scan_step * 1e-3, proto.max_power, lambda p: p.static.min_spacing,
-                         proto.threshold)
+    sc = scan_crossing(path, a.scan_step * 1e-3, proto.max_power, lambda p: p.static.min_spacing,
+                      proto.threshold)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
-    ref = scan.power if scan.power is not None else scan.last_flying
-    emit("scan_reference_power", round(ref * 1e3, 4), "mW", ended_by=scan.ended_by,
-         last_flying_mW=round(scan.last_flying * 1e3, 4), last_min_spacing_nm=round(scan.last_value * 1e9, 4),
+    ref = sc.power if sc.power is not None else sc.last_flying
+    emit("scan_reference_power", round(ref * 1e3, 4), "mW", ended_by=sc.ended_by,
+         last_flying_mW=round(sc.last_flying * 1e3, 4), last_min_spacing_nm=round(sc.last_value * 1e9, 4),
          step_mW=a.scan_step, **tags)
-    from tfc.coupling.resolution import quantities
-
     curve = [[round(q * 1e3, 4)] + [round(v, 4) for v in quantities(path.points[q]).values()]
-             for q, _ in scan.points]
-    emit("scan_curve", curve, "mW," + ",".join(quantities(td)), **tags)
+             for q, _ in sc.points]
+    emit("scan_curve", curve, "mW," + ",".join(quantities(path.points[sc.points[0][0]])), **tags)
     emit("scan_wall", round(wall, 1), "s", cpu_s=round(cpu, 1), solves=path.solves, **tags)
-    emit("search_vs_scan", round(100.0 * (P_td - ref * 1e3) / (ref * 1e3), 3), "%", **tags)
-    emit("search_spacing_above_threshold", round(s_td - threshold, 4), "nm", limit_nm=0.05, **tags)
+    if searched is not None:
+        P_td, s_td = searched
+        emit("search_vs_scan", round(100.0 * (P_td - ref * 1e3) / (ref * 1e3), 3), "%", **tags)
+        emit("search_spacing_above_threshold", round(s_td - proto.threshold * 1e9, 4), "nm", limit_nm=0.05, **tags)
 
 
 if __name__ == "__main__":
