@@ -23,6 +23,7 @@ comparison, protrusion export, power sweeps) use one path per case and heat mode
 """
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 from dataclasses import dataclass
@@ -273,7 +274,7 @@ def scan_crossing(path: PowerPath, step: float, max_power: float, measure: Calla
         k += 1
     pts = sorted((q, float(measure(p))) for q, p in path.points.items())
     crossing = None
-    for (p0, v0), (p1, v1) in zip(pts, pts[1:]):
+    for (p0, v0), (p1, v1) in itertools.pairwise(pts):
         if v0 > threshold >= v1:
             crossing = p0 + (v0 - threshold) * (p1 - p0) / (v0 - v1)
             break
