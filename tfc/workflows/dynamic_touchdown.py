@@ -497,7 +497,7 @@ def power_doc(p: Plan, npz: Path) -> dict[str, Any]:
 def run_dynamic_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None) -> WorkflowResult:
     """Workflow runner (``workflow = "dynamic-touchdown"``): writes a run record, returns the headline."""
     from ..coupling.continuation import PowerPath, PowerUnreachableError
-    from ..coupling.loop import CoupledTFC
+    from ..assembly import coupled_loop
     from ..io.records import RunRecord
     from .touchdown import run_touchdown
 

@@ -155,7 +155,7 @@ def run_heater_response(doc: dict, *, base_dir: Path = Path("."), out_root=None)
     from fem_models.waveforms import PowerStep, PulseTrain, Sinusoid
 
     from ..coupling.continuation import PowerPath
-    from ..coupling.loop import CoupledTFC
+    from ..assembly import coupled_loop
     from ..io.records import RunRecord
 
     case = workflow_case(doc, Path(base_dir))
