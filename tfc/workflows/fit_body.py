@@ -232,14 +232,18 @@ def _verify(case, make_body, result, target, power: float, tol: Mapping[str, flo
     from fem_models import SliderBody
     from fem_models.calibration import acceptance, compare_maps
 
+    from ..coupling.continuation import PowerPath
     from ..coupling.loop import CoupledTFC
     from ..geometry.grid import ABSGrid
 
     body = SliderBody(make_body(result.parameters), window=target.window(case.slider.length, case.slider.width),
                       **body_options(case))
     model = CoupledTFC(case, body=body)
-    p0 = model.equilibrium(0.0)
-    pt = model.equilibrium(power, p0)
+    # by power continuation: the fitted power's protrusion may exceed the unheated clearance,
+    # which one coupled step from the heater-off flight does not survive
+    path = PowerPath(model)
+    p0 = path.solve(0.0)
+    pt = path.solve(power)
     prot = body.protrusion_on(ABSGrid(target.x, target.y), pt.body).relative
     metrics = compare_maps(target.x, target.y, prot, target.protrusion)
     metrics["accepted"] = acceptance(metrics, tol)
