@@ -10,14 +10,15 @@ Public API::
 
 See docs/fem.md.
 """
-from .body import BODY_MODELS, PARAMETERS, BodyModel, Box, MeshControls, body_for_slider, get_body_model
-from .heater import HeaterElectrics, HeaterSpec
-from .materials import MATERIALS, Material
-from .mesh import BodyMesh, build_mesh
-from .sampling import AbsLoad
-from .solver import DEFAULT_WINDOW, BodySolution, ProtrusionField, SliderBody, to_meshio
+from tfc.lazy import lazy_exports
 
-__all__ = ["BODY_MODELS", "PARAMETERS", "BodyModel", "Box", "MeshControls", "body_for_slider",
-           "get_body_model", "MATERIALS", "Material", "BodyMesh", "build_mesh", "AbsLoad",
-           "SliderBody", "BodySolution", "ProtrusionField", "DEFAULT_WINDOW", "to_meshio",
-           "HeaterSpec", "HeaterElectrics"]
+# each submodule is imported on first use of one of its names (start-up cost, tfc.lazy)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    ".body": ["BODY_MODELS", "PARAMETERS", "BodyModel", "Box", "MeshControls", "body_for_slider",
+              "get_body_model"],
+    ".heater": ["HeaterElectrics", "HeaterSpec"],
+    ".materials": ["MATERIALS", "Material"],
+    ".mesh": ["BodyMesh", "build_mesh"],
+    ".sampling": ["AbsLoad"],
+    ".solver": ["DEFAULT_WINDOW", "BodySolution", "ProtrusionField", "SliderBody", "to_meshio"],
+})

@@ -35,6 +35,10 @@ COMMANDS = [
     "tfc.commands.sweep",
 ]
 
+#: commands that run no solver: they skip the process-wide BLAS limit (importing scipy.linalg and
+#: inspecting the loaded libraries), which would cost more CPU than the command itself
+NO_SOLVER_COMMANDS = {"check", "list", "convert-cml", "export-cml"}
+
 log = logging.getLogger("tfc.cli")
 
 
@@ -48,7 +52,32 @@ def _positive_int(text: str) -> int:
     return n
 
 
-def build_parser() -> argparse.ArgumentParser:
+def command_name(modname: str) -> str:
+    """The subcommand a module of :data:`COMMANDS` defines (its ``NAME``), known without importing it."""
+    return _COMMAND_NAMES.get(modname, modname.rsplit(".", 1)[1].replace("_", "-"))
+
+
+_COMMAND_NAMES = {"tfc.commands.list_builtins": "list"}
+
+
+def selected_commands(argv: list[str] | None) -> list[str]:
+    """The command modules a command line needs: only the one it names (start-up imports nothing
+    of the others, so ``tfc --version`` and ``tfc check`` stay cheap); all for ``--help``, a bare
+    ``tfc`` or an unknown command (whose message lists every choice)."""
+    if argv is None:
+        return list(COMMANDS)
+    args = iter(argv)
+    for a in args:
+        if a == "--threads":
+            next(args, None)
+        elif not a.startswith("-"):
+            named = [m for m in COMMANDS if command_name(m) == a]
+            return named or list(COMMANDS)
+    return [] if "--version" in argv and not {"-h", "--help"} & set(argv) else list(COMMANDS)
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser; with ``argv``, only the subcommand it names is imported and added."""
     parser = argparse.ArgumentParser(
         prog="tfc", description="Thermal flying-height control of hard-disk-drive sliders: air bearing, "
                                 "FE slider body, HDI heat transfer, coupled TFC loop, contact and dynamics.")
@@ -59,7 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="BLAS threads of the solvers (default 1: fastest for tfc's sparse "
                              "solvers and fair to other processes)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for modname in COMMANDS:
+    for modname in selected_commands(argv):
         mod = importlib.import_module(modname)
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
         mod.add_arguments(p)
@@ -104,7 +133,8 @@ def configure_logging(verbose: int, quiet: bool) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
         parser.print_help()
@@ -112,9 +142,12 @@ def main(argv: list[str] | None = None) -> int:
     configure_logging(args.verbose, args.quiet)
     previous = _terminate_as_interrupt()
     try:
-        from .threads import apply_process_policy
+        from .threads import apply_process_policy, set_solver_threads
 
-        apply_process_policy(args.threads)
+        if args.command in NO_SOLVER_COMMANDS:   # the BLAS inspection would cost more than the command
+            set_solver_threads(args.threads)
+        else:
+            apply_process_policy(args.threads)
         return int(args._run(args) or 0)
     except (ConfigError, InputFileError) as exc:
         print(f"tfc {args.command}: {exc}", file=sys.stderr)

@@ -26,6 +26,8 @@ class Entry:
     summary: str = ""
     citation: str = ""
     options: dict = field(default_factory=dict)
+    #: ``"module:attribute"`` of a lazy entry's ``obj`` (:meth:`Registry.declare`); None once loaded
+    module: str | None = None
 
 
 class Registry:
@@ -44,9 +46,19 @@ class Registry:
 
     def add(self, name: str, obj: Any, *, summary: str = "", citation: str = "",
             options: dict | None = None) -> None:
+        old = self._entries.get(name)
+        if old is not None and old.module is None:
+            raise ValueError(f"{self.kind} '{name}' is registered twice")
+        if old is not None:  # the module a declared entry named has registered it
+            summary, citation = summary or old.summary, citation or old.citation
+        self._entries[name] = Entry(name, obj, summary, citation, dict(options or {}))
+
+    def declare(self, name: str, ref: str, *, summary: str = "", citation: str = "") -> None:
+        """A lazy entry: listed (name, summary, citation) at once; its implementation
+        ``ref = "package.module:attribute"`` is imported only when :meth:`get` asks for it."""
         if name in self._entries:
             raise ValueError(f"{self.kind} '{name}' is registered twice")
-        self._entries[name] = Entry(name, obj, summary, citation, dict(options or {}))
+        self._entries[name] = Entry(name, None, summary, citation, module=ref)
 
     def names(self) -> list[str]:
         return list(self._entries)
@@ -68,7 +80,17 @@ class Registry:
         problem = self.check(name, path or self.kind)
         if problem:
             raise ConfigError([problem])
-        return self._entries[name].obj
+        entry = self._entries[name]
+        if entry.module is not None:
+            import importlib
+
+            module, _, attr = entry.module.partition(":")
+            mod = importlib.import_module(module)   # may add() the implementation itself
+            if self._entries[name].module is not None:
+                self._entries[name] = Entry(name, getattr(mod, attr), entry.summary, entry.citation,
+                                            entry.options)
+            entry = self._entries[name]
+        return entry.obj
 
     def entry(self, name: str) -> Entry:
         self.get(name)

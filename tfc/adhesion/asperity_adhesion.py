@@ -52,13 +52,16 @@ import functools
 import logging
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from tfc.contact.asperity import _gauss_legendre01, _hermite_coefficients, _phi
 from tfc.contact.roughness import SurfaceParameters
 from tfc.errors import ConfigError, Problem
+
+if TYPE_CHECKING:
+    from scipy.interpolate import CubicSpline
 
 from .intermolecular import AdhesionStress, IntermolecularAdhesion
 
@@ -143,6 +146,8 @@ def _fh_values(w: np.ndarray, c: float | None = None) -> np.ndarray:
 
 @functools.lru_cache(maxsize=16)
 def _fh_spline(c: float | None) -> CubicSpline:
+    from scipy.interpolate import CubicSpline  # here: at the top it would double `tfc check`'s start-up
+
     lw = np.linspace(math.log(_W_MIN), math.log(_W_MAX), 321)
     return CubicSpline(lw, np.log(_fh_values(np.exp(lw), c)))
 

@@ -1,21 +1,15 @@
 """Static air bearing: flow factors, Reynolds solver, flying attitude (spec §6)."""
-from .conditions import Attitude, OperatingConditions, SuspensionLoad
-from .flow_factors import SLIP_MODELS, FlowFactor, fk_poiseuille_flow_rate, get_slip_model
-from .gridgen import adapted_grid, graded_grid
-from .oned import OneDResult, solve_1d
-from .results import StaticResult
-from .steady import PressureSolution, StaticAirBearing
+from ..lazy import lazy_exports
 
-__all__ = ["Attitude", "OperatingConditions", "SuspensionLoad", "SLIP_MODELS", "FlowFactor",
-           "fk_poiseuille_flow_rate", "get_slip_model", "adapted_grid", "graded_grid", "OneDResult",
-           "solve_1d", "StaticResult", "PressureSolution", "StaticAirBearing"]
-
-from .setup import StaticProblem, solve_static, static_problem_from_case, static_problem_from_cml  # noqa: E402
-
-__all__ += ["StaticProblem", "solve_static", "static_problem_from_case", "static_problem_from_cml"]
-
-from .interface_static import (  # noqa: E402
-    ContactAwareAirBearing, ContactStaticResult, contact_force_threshold, contact_onset, continuation_in_rpm)
-
-__all__ += ["ContactAwareAirBearing", "ContactStaticResult", "contact_force_threshold", "contact_onset",
-            "continuation_in_rpm"]
+# each submodule is imported on first use of one of its names (start-up cost, tfc.lazy)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    ".conditions": ["Attitude", "OperatingConditions", "SuspensionLoad"],
+    ".flow_factors": ["SLIP_MODELS", "FlowFactor", "fk_poiseuille_flow_rate", "get_slip_model"],
+    ".gridgen": ["adapted_grid", "graded_grid"],
+    ".oned": ["OneDResult", "solve_1d"],
+    ".results": ["StaticResult"],
+    ".steady": ["PressureSolution", "StaticAirBearing"],
+    ".setup": ["StaticProblem", "solve_static", "static_problem_from_case", "static_problem_from_cml"],
+    ".interface_static": ["ContactAwareAirBearing", "ContactStaticResult", "contact_force_threshold",
+                          "contact_onset", "continuation_in_rpm"],
+})

@@ -36,7 +36,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..registry import Registry
 
@@ -113,6 +112,8 @@ class _FKInterpolant:
     """C² spline of r = Q_P − D/6 in ln D with C¹ asymptotic continuations (see module doc)."""
 
     def __init__(self) -> None:
+        from scipy.interpolate import CubicSpline  # here: scipy.interpolate would double `tfc check`'s start-up
+
         lnD = FK_LOG10_D * np.log(10.0)
         r = FK_QP - 10.0 ** FK_LOG10_D / 6.0
         self.spline = CubicSpline(lnD, r)

@@ -8,17 +8,15 @@ Per-cell API for the air-bearing / attitude solvers (spec §3.6, §6.6)::
 """
 from __future__ import annotations
 
-from .asperity import (CONTACT_MODELS, AsperityContact, AsperityModel, asperity_contact, asperity_pressure,
-                       asperity_pressure_derivative, make_model)
-from .elastic import ElasticContactResult, elastic_contact, elastic_contact_nonuniform
-from .influence import FFTOperator, influence_matrix, love_c, symmetrized
-from .roughness import (Material, SpectralMoments, SurfaceParameters, combine_moments, equivalent_surface,
-                        equivalent_surface_from_materials, hardness_factor, hertz_modulus,
-                        moments_from_summary, spectral_moments)
+from ..lazy import lazy_exports
 
-__all__ = ["CONTACT_MODELS", "AsperityContact", "AsperityModel", "asperity_contact", "asperity_pressure",
-           "asperity_pressure_derivative", "make_model", "ElasticContactResult", "elastic_contact",
-           "elastic_contact_nonuniform", "FFTOperator", "influence_matrix", "love_c", "symmetrized",
-           "Material", "SpectralMoments", "SurfaceParameters", "combine_moments", "equivalent_surface",
-           "equivalent_surface_from_materials", "hardness_factor", "hertz_modulus", "moments_from_summary",
-           "spectral_moments"]
+# each submodule is imported on first use of one of its names (start-up cost, tfc.lazy)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    ".asperity": ["CONTACT_MODELS", "AsperityContact", "AsperityModel", "asperity_contact", "asperity_pressure",
+                  "asperity_pressure_derivative", "make_model"],
+    ".elastic": ["ElasticContactResult", "elastic_contact", "elastic_contact_nonuniform"],
+    ".influence": ["FFTOperator", "influence_matrix", "love_c", "symmetrized"],
+    ".roughness": ["Material", "SpectralMoments", "SurfaceParameters", "combine_moments", "equivalent_surface",
+                   "equivalent_surface_from_materials", "hardness_factor", "hertz_modulus", "moments_from_summary",
+                   "spectral_moments"],
+})

@@ -47,7 +47,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.special import roots_jacobi, roots_legendre
 
 from tfc.errors import ConfigError, CrashError, Problem
 from tfc.registry import Registry
@@ -72,12 +71,16 @@ def _phi(x):
 
 @functools.lru_cache(maxsize=None)
 def _gauss_legendre01(n: int):
+    from scipy.special import roots_legendre  # here, not at the top: start-up cost of `tfc check`
+
     x, w = roots_legendre(n)
     return 0.5 * (x + 1.0), 0.5 * w
 
 
 @functools.lru_cache(maxsize=None)
 def _gauss_jacobi01(n: int, alpha: float):
+    from scipy.special import roots_jacobi
+
     # weight (1+x)^alpha on [-1,1]  ->  s^alpha on [0,1] with s = (1+x)/2
     x, w = roots_jacobi(n, 0.0, alpha)
     return 0.5 * (x + 1.0), w / 2.0 ** (alpha + 1.0)

@@ -1,22 +1,40 @@
-"""Import every module that registers a workflow runner, so WORKFLOWS is complete."""
+"""The built-in workflow kinds, declared (name, summary, citation, ``"module:runner"``) without
+importing their runners: listing and validating workflows stays cheap, and a kind's module is
+imported when the kind runs (:meth:`tfc.registry.Registry.declare`)."""
 from __future__ import annotations
-
-import importlib
 
 from .base import WORKFLOWS
 
-WORKFLOW_MODULES = [
-    "tfc.workflows.static",
-    "tfc.workflows.touchdown",
-    "tfc.workflows.compare_heat_models",
-    "tfc.workflows.ambient_sweep",
-    "tfc.workflows.export_protrusion",
-    "tfc.workflows.fit_body",
-    "tfc.commands.two_dof",
-    "tfc.commands.dynamics",
-]
+# kind -> ("module:runner", summary, citation)
+BUILTIN_WORKFLOWS: dict[str, tuple[str, str, str]] = {
+    "static": ("tfc.workflows.static:run_static_workflow",
+               "static flying attitude of a case", "spec §6.6"),
+    "touchdown": ("tfc.workflows.touchdown:run_touchdown_workflow",
+                  "heater-power sweep of the coupled TFC loop and touch-down power search", "spec §8.1, §8.2"),
+    "compare-heat-models": ("tfc.workflows.compare_heat_models:run_compare_workflow",
+                            "Zhang / Chen / Ju / Zhou models × powers × ambient temperatures on the coupled "
+                            "loop, up to touch-down", "spec §7, §12.7"),
+    "ambient-sweep": ("tfc.workflows.ambient_sweep:run_ambient_sweep_workflow",
+                      "transducer FH, protrusion and temperatures vs the drive's ambient temperature at 0 mW "
+                      "and the heater powers, split into air properties, ambient expansion and heater",
+                      "spec §7.7, §7.9, §13"),
+    "export-protrusion": ("tfc.workflows.export_protrusion:run_export_workflow",
+                          "converged protrusion profiles at given powers (CSV, NPZ, VTU, CML user-defined "
+                          "geometry)", "spec §8.1, §7.9"),
+    "fit-body": ("tfc.workflows.fit_body:run_fit_body_workflow",
+                 "fit body parameters to a target protrusion map (ANSYS, measured, or tfc)",
+                 "issue 12; docs/fem.md (Calibration)"),
+    "two-dof": ("tfc.commands.two_dof:run_two_dof_workflow",
+                "run the Ono–Yamane 2-DOF contact-slider model from a workflow TOML (spec §11)",
+                "spec §11 (Ono–Yamane 2-DOF model, Table 6.2)"),
+    "dynamics": ("tfc.commands.dynamics:run_dynamics_workflow",
+                 "partial-contact slider dynamics with thermal protrusion from a workflow TOML (spec §8.4, §9)",
+                 "spec §8.4, §9 (coupled partial-contact slider dynamics)"),
+}
+WORKFLOW_MODULES = [ref.partition(":")[0] for ref, _, _ in BUILTIN_WORKFLOWS.values()]
 
-for _m in WORKFLOW_MODULES:
-    importlib.import_module(_m)
+for _kind, (_ref, _summary, _citation) in BUILTIN_WORKFLOWS.items():
+    if _kind not in WORKFLOWS:
+        WORKFLOWS.declare(_kind, _ref, summary=_summary, citation=_citation)
 
-__all__ = ["WORKFLOWS"]
+__all__ = ["BUILTIN_WORKFLOWS", "WORKFLOWS"]
