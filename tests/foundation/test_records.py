@@ -20,7 +20,8 @@ def test_layout_and_manifest(tmp_path):
     kind, stamp, short = name.split("-")[0], name.split("-")[1], name.split("-")[2]
     assert kind == "static" and stamp.endswith("Z") and short == config_hash(cfg)[:8]
     files = sorted(p.name for p in rec.path.iterdir())
-    assert files == ["config.toml", "fields.csv", "fields.npz", "manifest.json", "report.html", "summary.json"]
+    assert files == ["citations.txt", "config.toml", "fields.csv", "fields.npz", "manifest.json", "report.html",
+                     "summary.json"]
     m = read_manifest(rec.path)
     assert m["status"] == "ok" and m["config_hash"] == config_hash(cfg)
     assert {"python", "numpy", "scipy", "scikit-fem"} <= set(m["versions"])

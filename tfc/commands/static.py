@@ -80,6 +80,7 @@ def _problem(args: argparse.Namespace):
             outs = {}
         args.no_vtu = args.no_vtu or not outs.get("vtu", True)
         args.no_png = args.no_png or not outs.get("png", True)
+        args.no_csv = not outs.get("csv", True)
     else:
         from ..airbearing.setup import cml_case
 
@@ -119,7 +120,8 @@ def run(args: argparse.Namespace) -> int:
         with rec.stage("solve"):
             ab, result = solve_static(pb)
         with rec.stage("write"):
-            write_record(rec, result, vtu=not args.no_vtu, png=not args.no_png)
+            write_record(rec, result, vtu=not args.no_vtu, png=not args.no_png,
+                         csv=not getattr(args, "no_csv", False))
         scan = None
         if scan_h is not None:
             with rec.stage("roots"):

@@ -221,8 +221,9 @@ def run(args: argparse.Namespace) -> int:
                           relative_protrusion_m=prot.relative, temperature_K=temp, heat_flux_W_m2=flux)
             rows = np.column_stack([X.ravel() * 1e3, Y.ravel() * 1e3, prot.raw.ravel() * 1e9,
                                     prot.relative.ravel() * 1e9, temp.ravel() - 273.15, flux.ravel()])
-            rec.write_csv("protrusion.csv", ["x_mm", "y_mm", "protrusion_nm", "relative_protrusion_nm",
-                                             "temperature_C", "heat_flux_W_m2"], rows)
+            if _get(case.outputs, "csv", True):
+                rec.write_csv("protrusion.csv", ["x_mm", "y_mm", "protrusion_nm", "relative_protrusion_nm",
+                                                 "temperature_C", "heat_flux_W_m2"], rows)
             if want_vtu:
                 import meshio
                 with rec.atomic_path("body.vtu") as tmp:

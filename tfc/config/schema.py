@@ -101,6 +101,13 @@ class Section:
 
 F = Field
 
+#: The failure policy of a workflow over a sequence (powers, cases): ``record`` keeps every converged
+#: row, marks the failed ones and states the termination in the summary; ``error`` stops the run
+#: with the error (after writing the converged rows).
+ON_FAILURE = Field("on_failure", "choice", "record", "What a failed point of the sequence does: `record` "
+                   "marks it in the table and goes on (the summary states the termination), `error` stops "
+                   "the run with its error after writing the converged rows.", choices=("record", "error"))
+
 CASE = Section("case", "Identification of the case.", (
     F("name", "str", "", "Short name of the case (used in reports)."),
     F("description", "str", "", "Free text."),

@@ -68,11 +68,13 @@ def write_csv(result: Any, path: str | Path) -> None:
     np.savetxt(path, rows, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
 
 
-def write_record(rec: Any, result: Any, *, vtu: bool = True, png: bool = True) -> None:
-    """Write all static outputs into a :class:`tfc.io.records.RunRecord`."""
+def write_record(rec: Any, result: Any, *, vtu: bool = True, png: bool = True, csv: bool = True) -> None:
+    """Write all static outputs into a :class:`tfc.io.records.RunRecord` (``csv``: ``fields.csv``,
+    the case's ``[outputs] csv``; the fields are in ``fields.npz`` either way)."""
     rec.write_json("summary.json", result.summary())
-    header, rows = field_rows(result)
-    rec.write_csv("fields.csv", header, rows)
+    if csv:
+        header, rows = field_rows(result)
+        rec.write_csv("fields.csv", header, rows)
     rec.write_npz("fields.npz", **field_arrays(result))
     hist = result.history
     if hist:

@@ -220,6 +220,7 @@ class RunRecord:
         try:
             if trace:
                 self.write_text("error.txt", trace)
+            self._write_citations()
             if self.report:
                 self._write_report()
             self._write_manifest()
@@ -227,6 +228,18 @@ class RunRecord:
             log.warning("could not finish the run record %s (%s)", self.path, exc)
             if status == "ok":
                 raise
+
+    def _write_citations(self) -> None:
+        """``citations.txt``: the references of the job and of every model its settings name
+        (:func:`tfc.io.report.citations_for`); like the report, a failure is logged, not raised."""
+        from .report import citations_for
+
+        try:
+            text = "\n".join(citations_for(self.kind, self.config or {})) + "\n"
+        except Exception as exc:  # noqa: BLE001 - the run's results come first
+            log.warning("citations.txt of %s not written: %s: %s", self.path, type(exc).__name__, exc)
+            return
+        self.write_text("citations.txt", text)
 
     def _write_report(self) -> None:
         """``report.html`` (:mod:`tfc.io.report`). The report only presents what the run wrote: a

@@ -110,41 +110,56 @@ def _figure(run: Path, rel: str) -> str:
             f"<figcaption>{name}</figcaption></figure>")
 
 
+#: config keys that name a registered model, and the registries (``module:NAME``) they name it in
+MODEL_KEYS: dict[str, tuple[tuple[str, str], ...]] = {
+    "model": (("heat model", "tfc.heat:HEAT_MODELS"), ("body model", "fem_models:BODY_MODELS")),
+    "slip_model": (("slip model", "tfc.airbearing.flow_factors:SLIP_MODELS"),),
+    "contact_model": (("contact model", "tfc.contact.asperity:CONTACT_MODELS"),),
+    "asperity_model": (("contact model", "tfc.contact.asperity:CONTACT_MODELS"),),
+    "adhesion_model": (("adhesion model", "tfc.adhesion:ADHESION_MODELS"),),
+    "mean_free_path_law": (("mean-free-path law", "tfc.air:MFP_LAWS"),),
+}
+
+
 def citations_for(kind: str, config: Mapping[str, Any]) -> list[str]:
-    """The citation of the job's registry entry and of every heat model its settings name."""
+    """The citations of a run (``citations.txt``, the report): the job's registry entry and every
+    registered model its resolved settings name (heat, slip, contact, adhesion, mean-free-path law,
+    body model; a list of models, as compare-heat-models gives, names each)."""
+    from ..config.schema import resolve_ref
+
     out: list[str] = []
-    try:
-        from ..workflows.base import WORKFLOWS
+    from ..workflows.base import WORKFLOWS
 
-        if kind in WORKFLOWS:
-            e = WORKFLOWS.entry(kind)
-            if e.citation:
-                out.append(f"{kind}: {e.citation}")
-    except ImportError:  # pragma: no cover - the workflows package is part of tfc
-        pass
-    from ..heat import HEAT_MODELS
+    if kind in WORKFLOWS:
+        e = WORKFLOWS.entry(kind)
+        if e.citation:
+            out.append(f"{kind}: {e.citation}")
+    seen: list[tuple[str, str]] = []
 
-    names: list[str] = []
+    def note(key: str, value: Any) -> None:
+        for name in (value if isinstance(value, (list, tuple)) else [value]):
+            if not isinstance(name, str):
+                continue
+            for label, ref in MODEL_KEYS[key]:
+                reg = resolve_ref(ref)
+                if name in reg and (label, name) not in seen:
+                    seen.append((label, name))
+                    c = reg.entry(name).citation
+                    if c:
+                        out.append(f"{label} {name}: {c}")
 
     def walk(node: Any) -> None:
         if isinstance(node, Mapping):
-            m = node.get("model")
-            if isinstance(m, str) and m in HEAT_MODELS and m not in names:
-                names.append(m)
-            for v in node.values():
-                walk(v)
+            for k, v in node.items():
+                if k in MODEL_KEYS:
+                    note(k, v)
+                if k != "derived":
+                    walk(v)
         elif isinstance(node, (list, tuple)):
             for v in node:
                 walk(v)
 
-    walk(config.get("case", {}).get("heat", {}) if isinstance(config.get("case"), Mapping) else {})
-    for key, v in config.items():
-        if key != "case":
-            walk(v)
-    for n in names:
-        c = HEAT_MODELS.entry(n).citation
-        if c:
-            out.append(f"heat model {n}: {c}")
+    walk(config)
     out.append("spec §…: sections of the tfc physics specification (docs and docstrings cite the equations)")
     return out
 

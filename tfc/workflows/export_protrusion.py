@@ -84,8 +84,10 @@ def run_export_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None)
                 folder = power_folder(P)
                 with rec.stage("write"):
                     X, Y = pt.static.grid.mesh()
-                    rec.write_csv(f"{folder}/protrusion.csv", ["x_mm", "y_mm", "protrusion_nm"],
-                                  np.column_stack([X.ravel() * 1e3, Y.ravel() * 1e3, pt.protrusion.ravel() * 1e9]))
+                    if case.outputs.csv:
+                        rec.write_csv(f"{folder}/protrusion.csv", ["x_mm", "y_mm", "protrusion_nm"],
+                                      np.column_stack([X.ravel() * 1e3, Y.ravel() * 1e3,
+                                                       pt.protrusion.ravel() * 1e9]))
                     write_point_fields(rec, pt, f"{folder}/protrusion", vtu=case.outputs.vtu, png=case.outputs.png,
                                        model=model)
                     rec.write_text(f"{folder}/Usergeom01.dat", usergeom_text(pt, window, c.mapping_nx, c.mapping_ny))

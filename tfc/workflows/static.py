@@ -20,7 +20,7 @@ def run_static_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None)
         with rec.stage("solve"):
             _, result = solve_static(pb)
         with rec.stage("write"):
-            write_record(rec, result, vtu=case.outputs.vtu, png=case.outputs.png)
+            write_record(rec, result, vtu=case.outputs.vtu, png=case.outputs.png, csv=case.outputs.csv)
     return WorkflowResult(rec.path, result.summary())
 
 

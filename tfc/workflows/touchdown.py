@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..config.loader import validate_table
-from ..config.schema import Field as F, Section
+from ..config.schema import ON_FAILURE, Field as F, Section
 from ..coupling.continuation import PathValues, PowerPath, PowerUnreachableError
 from ..coupling.loop import CoupledTFC, TFCPoint
 from ..coupling.touchdown import find_touchdown
@@ -57,6 +57,7 @@ PROTOCOL = Section("touchdown", "Touch-down protocol (spec §8.2).", (
       nullable=True),
     F("tolerance_mW", "float", 0.1, "Power tolerance of the search.", min=0.0, min_exclusive=True, max=10.0),
     F("max_power_mW", "float", 400.0, "Largest power the search may try.", min=0.0, min_exclusive=True),
+    ON_FAILURE,
 ))
 
 
@@ -70,6 +71,8 @@ class TouchdownOutcome:
     touchdown_point: TFCPoint | None
     threshold: float
     search: dict = field(default_factory=dict)
+    #: sweep powers whose coupled loop did not converge (``on_failure = "record"``): power_mW, reason, message
+    failed: list = field(default_factory=list)
 
     def rows(self) -> list[dict[str, float]]:
         """One row per sweep point: the loop's columns plus where the minimum spacing is."""
@@ -133,11 +136,21 @@ def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=
         value_tol = None if onset else SPACING_TOLERANCE
 
         powers = sorted(set(protocol.powers))
+        failed: list[dict[str, Any]] = []
         with progress("touch-down sweep", total=len(powers), logger=log) as bar:
             for P in powers:
                 try:
                     pt = path.solve(P)
                 except PowerUnreachableError as exc:
+                    if exc.reason == "no convergence":   # a failed solve, not the end of flying
+                        if getattr(protocol, "on_failure", "record") == "error":
+                            raise
+                        log.warning("P = %.4g mW failed (recorded, on_failure = \"record\"): %s",
+                                    P * 1e3, str(exc).splitlines()[0])
+                        failed.append({"power_mW": P * 1e3, "reason": exc.reason,
+                                       "message": str(exc).splitlines()[0]})
+                        bar.step(f"{P * 1e3:g} mW: failed ({exc.reason})")
+                        continue
                     log.info("P = %.4g mW: no flying equilibrium (%s)", P * 1e3, exc)
                     contact.append(P)
                     bar.step(f"{P * 1e3:g} mW: no flying equilibrium")
@@ -150,7 +163,12 @@ def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=
 
         td_power = td_point = None
         search: dict[str, Any] = {}
-        if protocol.search:
+        if failed:   # a search over a curve with holes would report a power that is not touch-down
+            search = {"termination": f"no-convergence at {failed[0]['power_mW']:g} mW (search skipped)",
+                      "coupled_solves": path.solves, "failures": [fl.summary() for fl in path.failures.values()]}
+            log.warning("touch-down search skipped: the coupled loop did not converge at %s mW",
+                        ", ".join(f"{f['power_mW']:g}" for f in failed))
+        elif protocol.search:
             known = PathValues(path, measure)
             flying = [P for P, v in known.items() if v is not None and v > threshold]
             lo = max(flying) if flying else 0.0
@@ -175,20 +193,33 @@ def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=
                                "iterations", "termination")}
             search["coupled_solves"] = path.solves
             search["failures"] = [fl.summary() for fl in path.failures.values()]
+            stalled = sorted(fl.power for fl in path.failures.values()
+                             if fl.reason == "no convergence" and fl.power <= b * (1 + 1e-12))
+            if stalled:   # the bracket closed on a solve that did not converge, not on touch-down
+                search["termination"] = f"no-convergence at {stalled[0] * 1e3:.4g} mW"
+                failed.append({"power_mW": stalled[0] * 1e3, "reason": "no convergence",
+                               "message": path.failures[stalled[0]].message})
+                log.warning("touch-down search: the coupled loop did not converge at %.4g mW; the power "
+                            "reported is the last converged one below it", stalled[0] * 1e3)
+                if getattr(protocol, "on_failure", "record") == "error":
+                    raise PowerUnreachableError(f"touch-down search: {path.failures[stalled[0]].message}",
+                                                power=stalled[0], failed_power=stalled[0], reached=a,
+                                                reason="no convergence")
             log.info("touch-down: %.4f mW, min spacing %.4f nm (threshold %.4f nm), termination %s",
                      td_power * 1e3, td_point.static.min_spacing * 1e9, threshold * 1e9, res.termination)
             if res.termination != "crossing":
                 log.warning("touch-down search ended by %s at %.4f mW: the minimum spacing there is %.4f nm, "
                             "above the threshold %.4f nm", res.termination, td_power * 1e3,
                             td_point.static.min_spacing * 1e9, threshold * 1e9)
-    except KeyboardInterrupt as exc:
-        # Ctrl-C / SIGTERM: the caller writes the powers that converged before it
+    except (KeyboardInterrupt, PowerUnreachableError) as exc:
+        # Ctrl-C / SIGTERM, or a failure with on_failure = "error": the caller writes the powers that
+        # converged before it
         exc.converged_points = sorted(path.points.values(), key=lambda p: p.power)
         raise
     points = path.points
     return TouchdownOutcome(points=list(points.values()), contact_powers=sorted(set(contact)),
                             touchdown_power=td_power, touchdown_point=td_point, threshold=threshold,
-                            search=search)
+                            search=search, failed=failed)
 
 
 def run_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None) -> WorkflowResult:
@@ -204,18 +235,26 @@ def run_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=No
         with rec.stage("solve"):
             try:
                 out = run_touchdown(case, proto, model)
-            except KeyboardInterrupt as exc:   # keep what converged; the record ends "interrupted"
+            except (KeyboardInterrupt, PowerUnreachableError) as exc:
+                # keep what converged; the record ends "interrupted" (or "failed": on_failure = "error")
                 done = getattr(exc, "converged_points", [])
                 if done:
                     rows = metric_rows(model, done)
                     cols = columns(rows)
                     rec.write_csv("touchdown.csv", cols, [[r.get(c) for c in cols] for r in rows])
-                    log.warning("interrupted: the %d converged powers are in touchdown.csv", len(done))
+                    log.warning("%s: the %d converged powers are in touchdown.csv",
+                                "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed", len(done))
                 raise
         with rec.stage("write"):
             rows = metric_rows(model, out.points)
             cols = columns(rows)
-            rec.write_csv("touchdown.csv", cols, [[r.get(c) for c in cols] for r in rows])
+            table = rows
+            if out.failed:   # the failed powers are marked in the table (on_failure = "record")
+                table = sorted([{**r, "status": "converged"} for r in rows]
+                               + [{"power_mW": f["power_mW"], "status": f"failed: {f['reason']}"} for f in out.failed],
+                               key=lambda r: r["power_mW"])
+                cols = cols + ["status"]
+            rec.write_csv("touchdown.csv", cols, [[r.get(c) for c in cols] for r in table])
             grid = touchdown_grid_check(GridCheck.from_case(model), out, rows, proto.tolerance * 1e3)
             write_grid_checks(rec, [grid] if grid else [])
             eff = out.efficiency_nm_per_mW()
@@ -230,6 +269,7 @@ def run_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=No
                 "actuation_efficiency_nm_per_mW": eff,
                 "threshold_nm": out.threshold * 1e9,
                 "contact_powers_mW": [P * 1e3 for P in out.contact_powers],
+                "failed_powers": out.failed,
                 "search": out.search,
                 "touchdown_metrics": None if td is None else metric_row(model, td),
                 "grid_error_fh_transducer_nm": None if grid is None else grid["error_fh_transducer_nm"],
@@ -255,7 +295,7 @@ def run_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=No
                                     "touchdown_transducer_minus_min_spacing_nm",
                                     "actuation_efficiency_nm_per_mW", "threshold_nm",
                                     "grid_error_fh_transducer_nm", "touchdown_power_grid_error_mW",
-                                    "contact_powers_mW", "rows", "settings")}
+                                    "contact_powers_mW", "failed_powers", "rows", "settings")}
     return WorkflowResult(rec.path, head)
 
 
