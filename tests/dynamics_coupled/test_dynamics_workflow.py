@@ -96,7 +96,8 @@ def test_config_errors_are_collected_with_suggestions():
                               "disk": {"kind": "synthetic", "rms_nm": -1}})
     text = str(e.value)
     assert "did you mean 'duration_us'" in text
-    assert "at most 1000 ns" in text and "dynamics.dof" in text
+    assert "dynamics.step_ns: 2000 ns is out of range; allowed: > 0 ns and <= 1000 ns" in text
+    assert "dynamics.dof" in text
     assert "did you mean 'intermolecular'" in text
     assert "dynamics.disk.rms_nm" in text
 
@@ -130,9 +131,66 @@ def test_interface_from_the_case_acts_on_static_reference_and_dynamics(tmp_path)
     with pytest.raises(ConfigError) as e:
         parse_dynamics_table({"interface": {"source": "case", "dgamma_J_m2": 0.01}})
     assert "dynamics.interface.dgamma_J_m2" in e.value.paths()
+    assert "did you mean 'surface_energy_J_m2'?" in str(e.value)
     with pytest.raises(ConfigError) as e:
         parse_dynamics_table({"interface": {"source": "cas"}})
     assert "dynamics.interface.source" in e.value.paths()
+
+
+def test_dynamics_interface_defaults_to_the_case_and_overrides_it_with_its_keys():
+    """No [dynamics.interface]: the case's interface; a key of it (same name) overrides it for the dynamics."""
+    from tfc.config import load_case
+    from tfc.dynamics.run_config import build_interface
+
+    case = load_case("builtin:femto-tfc", {"interface.contact_model": "gw", "interface.adhesion_model":
+                                           "intermolecular", "interface.friction_coefficient": 0.25})
+    im = build_interface(parse_dynamics_table({}).interface, case.interface)
+    assert im.asperity_model == "gw" and im.mu_f == 0.25
+    assert im.surface.glide_height == pytest.approx(case.interface.surface.glide_height)
+    spec = parse_dynamics_table({"interface": {"friction_coefficient": 0.1, "surface_energy_J_m2": 0.02,
+                                               "elastic": False}}).interface
+    im2 = build_interface(spec, case.interface)
+    assert im2.mu_f == 0.1 and im2.adhesion.dgamma == pytest.approx(0.02) and not im2.elastic
+    assert im2.adhesion.eps == pytest.approx(im.adhesion.eps)   # the case's ε (two of A, Δγ, ε)
+
+
+@pytest.mark.parametrize("old, new", [("E_slider_GPa", "slider_E_GPa"), ("nu_slider", "slider_poisson"),
+                                      ("dgamma_J_m2", "surface_energy_J_m2"), ("asperity_model", "contact_model")])
+def test_old_interface_key_names_get_the_new_ones(old, new):
+    for source in ("case", "table"):
+        with pytest.raises(ConfigError) as e:
+            parse_dynamics_table({"interface": {"source": source, old: 1.0}})
+        (p,) = e.value.problems
+        assert p.path == f"dynamics.interface.{old}" and f"did you mean '{new}'?" in p.message
+
+
+@pytest.mark.parametrize("key", ["slider_poisson", "disk_poisson"])
+def test_dynamics_interface_poisson_ratio_is_bounded_as_in_the_case(key):
+    """Poisson ratios 0.7 and 0.9 were accepted; now the case's [interface] bounds and message apply."""
+    from tfc.config import load_case
+
+    for source in ("case", "table"):
+        with pytest.raises(ConfigError) as e:
+            parse_dynamics_table({"interface": {"source": source, key: 0.7}})
+        (p,) = e.value.problems
+        with pytest.raises(ConfigError) as c:
+            load_case("builtin:femto-tfc", {f"interface.{key}": 0.7})
+        (q,) = [x for x in c.value.problems if x.path == f"interface.{key}"]
+        assert p.path == f"dynamics.interface.{key}" and p.message == q.message
+        assert "0.7 is out of range; allowed: > -1 and <= 0.5" in p.message
+
+
+def test_table_interface_keeps_its_numbers():
+    """``source = "table"`` with the new key names builds the same interface as before (defaults)."""
+    from tfc.dynamics.run_config import build_interface
+
+    spec = parse_dynamics_table({"interface": {"source": "table"}}).interface
+    # (the factors as the table parser always applied them: display value × factor)
+    assert (spec["E_slider"], spec["nu_slider"], spec["E_disk"], spec["nu_disk"]) == (450 * 1e9, 0.21, 100 * 1e9, 0.2)
+    assert (spec["dgamma"], spec["eps"], spec["mu_f"], spec["hardness"]) == (0.008, 0.4 * 1e-9, 0.3, 2.5 * 1e9)
+    assert spec["surfaces"] == ((0.643 * 1e-9, 7.147 * 1e-6, 8.849 * 1e12), (0.123 * 1e-9, 14.204 * 1e-6, 18.163 * 1e12))
+    im = build_interface(spec)
+    assert im.asperity_model == "gw" and im.adhesion.dgamma == 0.008
 
 
 @pytest.mark.slow

@@ -118,7 +118,7 @@ BAD = [
     ("solver.tolerance", 0.5, "solver.tolerance", "<= 0.01"),
     ("solver.grid", "adapted", "solver.grid", "allowed: graded, uniform, adaptive"),
     ("heat.model", "chem", "heat.model", "did you mean 'chen'"),
-    ("heat.thermal_accommodation", 1.5, "heat.thermal_accommodation", "must be in (0.0, 1.0]"),
+    ("heat.thermal_accommodation", 1.5, "heat.thermal_accommodation", "1.5 is out of range; allowed: > 0 and <= 1"),
     ("interface.contact_model", "gww", "interface.contact_model", "did you mean 'gw'"),
     ("outputs.vtu", "yes", "outputs.vtu", "expected true or false"),
     ("disks", {"rpm": 1.0}, "disks", "did you mean 'disk'"),

@@ -97,7 +97,7 @@ class Case:
                 continue
             vals = self.sections[sec.name].as_dict()
             for f in sec.fields:
-                if f.kind == "table":
+                if f.kind in ("table", "tables"):
                     continue
                 unit = si_unit(f.unit) if f.unit else ""
                 rows.append((f"{sec.name}.{f.name}", vals.get(f.name), unit))
@@ -211,29 +211,60 @@ def validate_case(raw: Mapping[str, Any], label: str = "<dict>", base_dir: Path 
 
 # ---------------------------------------------------------------------------------------
 def _build_section(sec: Section, value: Mapping[str, Any], problems: list[Problem]):
-    """A section validated by its own options class (model-dependent defaults live there)."""
+    """A section whose options class owns the model-dependent defaults and the rules between keys.
+
+    The keys given are first checked against the declared fields (unknown keys, types, bounds:
+    the same checks and messages as every other table); the builder then reports only what the
+    declarations cannot say (a problem at a path already reported is not repeated).
+    """
+    n0 = len(problems)
+    check_given(sec, value, problems, sec.name)
+    seen = {p.path for p in problems[n0:]}
     try:
         options = resolve_ref(sec.builder)(dict(value), path=sec.name)
     except ConfigError as exc:
-        problems.extend(exc.problems)
+        problems.extend(p for p in exc.problems if p.path not in seen)
+        return dict(value), None
+    if len(problems) > n0:
         return dict(value), None
     resolved = options.resolved() if hasattr(options, "resolved") else dict(options.display)
     return resolved, options
 
 
-def validate_table(sec: Section, value: Mapping[str, Any]) -> tuple[dict[str, Any], SectionValues]:
-    """Validate one table against a :class:`Section` (used by workflow protocol tables).
+def validate_table(sec: Section, value: Mapping[str, Any], problems: list[Problem] | None = None,
+                   path: str | None = None) -> tuple[dict[str, Any], SectionValues]:
+    """Validate one table against a :class:`Section` (workflow protocol tables, ``[dynamics]``,
+    ``[two_dof]`` and their sub-tables): unknown keys with did-you-mean, types, bounds, choices.
 
-    Returns ``(display values with defaults, SI values)``; raises :class:`ConfigError`.
+    Returns ``(display values with defaults, SI values)``. Without ``problems`` it raises
+    :class:`ConfigError`; with a list, it appends to it (a builder collecting every problem of a
+    document) and returns what it could validate. ``path`` names the table in messages
+    (default ``sec.name``; ``dynamics.interface`` for a sub-table).
     """
-    problems: list[Problem] = []
+    own = problems is None
+    problems = [] if own else problems
+    path = path or sec.name
     if not isinstance(value, Mapping):
-        raise ConfigError([Problem(sec.name, f"must be a table, got {_show(value)}", value)])
-    disp, vals = _validate_section(sec, value, problems)
+        problems.append(Problem(path, f"must be a table, got {_show(value)}", value))
+        value = {}
+    disp, vals = _validate_section(sec, value, problems, path)
     _protocol_cross_checks(sec, disp, problems)
-    if problems:
+    if own and problems:
         raise ConfigError(problems)
-    return disp, SectionValues(sec.name, vals)
+    return disp, SectionValues(path, vals)
+
+
+def check_given(sec: Section, value: Mapping[str, Any], problems: list[Problem], path: str | None = None,
+                renamed: Mapping[str, str] | None = None) -> None:
+    """Check only the keys a table gives against the declared fields (no defaults, nothing
+    required): unknown keys (``renamed`` maps an old name to its new one), types, bounds, choices."""
+    path = path or sec.name
+    known = sec.keys()
+    for key, v in value.items():
+        if key in known:
+            _check_value(sec.field(key), v, f"{path}.{key}", problems)
+        else:
+            problems.append(_unknown_key(key, known, path, v, renamed))
 
 
 def _protocol_cross_checks(sec: Section, d: Mapping[str, Any], problems: list[Problem]) -> None:
@@ -249,16 +280,24 @@ def _protocol_cross_checks(sec: Section, d: Mapping[str, Any], problems: list[Pr
                                     above[0]))
 
 
-def _validate_section(sec: Section, value: Mapping[str, Any], problems: list[Problem]):
+def _unknown_key(key: str, known: list[str], path: str, value: Any,
+                 renamed: Mapping[str, str] | None = None) -> Problem:
+    if renamed and key in renamed:
+        return Problem(f"{path}.{key}", f"unknown key (did you mean '{renamed[key]}'? the key was renamed to the "
+                                        f"case's [interface] name); allowed: {', '.join(known)}", value)
+    return Problem(f"{path}.{key}", f"unknown key{did_you_mean(key, known)}; allowed: {', '.join(known)}", value)
+
+
+def _validate_section(sec: Section, value: Mapping[str, Any], problems: list[Problem], where: str | None = None):
     disp: dict[str, Any] = {}
     vals: dict[str, Any] = {}
     known = sec.keys()
+    where = where or sec.name
     for key in value:
         if key not in known:
-            problems.append(Problem(f"{sec.name}.{key}", f"unknown key{did_you_mean(key, known)}; allowed: "
-                                                         f"{', '.join(known)}", value[key]))
+            problems.append(_unknown_key(key, known, where, value[key]))
     for f in sec.fields:
-        path = f"{sec.name}.{f.key}"
+        path = f"{where}.{f.key}"
         if f.key in value:
             v, ok = _check_value(f, value[f.key], path, problems)
         elif f.default is REQUIRED:
@@ -267,8 +306,8 @@ def _validate_section(sec: Section, value: Mapping[str, Any], problems: list[Pro
         else:
             v, ok = copy.deepcopy(f.default), True
         disp[f.key] = v
-        if not ok or v is None:
-            vals[f.name] = None
+        if not ok or v is None or isinstance(v, str) and f.kind == "float":   # (a word a float key takes)
+            vals[f.name] = None if not ok or v is None else v
         elif f.kind in ("float", "floats") and f.unit:
             vals[f.name] = to_si(float(v), f.unit) if f.kind == "float" else [to_si(float(x), f.unit) for x in v]
         else:
@@ -284,8 +323,11 @@ def _check_value(f: Field, v: Any, path: str, problems: list[Problem]) -> tuple[
     if v is None and f.nullable:
         return None, True
     if f.kind == "float":
+        if isinstance(v, str) and f.choices and v in f.choice_names():
+            return v, True
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            return bad(f"expected a number{_unit_text(f)}, got {_show(v)}")
+            words = f" or one of {', '.join(repr(c) for c in f.choice_names())}" if f.choices else ""
+            return bad(f"expected a number{_unit_text(f)}{words}, got {_show(v)}")
         v = float(v)
         if not math.isfinite(v):
             return bad(f"must be finite, got {v}")
@@ -322,6 +364,10 @@ def _check_value(f: Field, v: Any, path: str, problems: list[Problem]) -> tuple[
         if not isinstance(v, Mapping):
             return bad(f"expected a table, got {_show(v)}")
         return dict(v), True
+    if f.kind == "tables":
+        if not isinstance(v, list) or not all(isinstance(x, Mapping) for x in v):
+            return bad(f"expected a list of tables, got {_show(v)}")
+        return [dict(x) for x in v], True
     raise TypeError(f"schema kind {f.kind!r}")  # programming error in the schema
 
 
@@ -432,7 +478,7 @@ def _describe(f: Field) -> str:
     if f.kind == "choice":
         return "one of " + ", ".join(f.choice_names())
     text = {"float": "a number", "int": "an integer", "bool": "true/false", "str": "a string",
-            "floats": "a list of numbers", "table": "a table"}[f.kind]
+            "floats": "a list of numbers", "table": "a table", "tables": "a list of tables"}[f.kind]
     b = f.bounds_text()
     return text + _unit_text(f) + (f", {b}" if b else "")
 

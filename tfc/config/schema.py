@@ -21,9 +21,11 @@ class Field:
     """One configuration key.
 
     ``kind`` is one of ``"float"``, ``"int"``, ``"bool"``, ``"str"``, ``"choice"``,
-    ``"floats"`` (list of numbers), ``"table"`` (free-form table validated elsewhere).
+    ``"floats"`` (list of numbers), ``"table"`` (free-form table validated elsewhere), ``"tables"``
+    (a list of tables, validated elsewhere).
     Bounds are in the key's display unit. ``choices`` is a list of strings or
-    ``"module:REGISTRY"`` naming a :class:`tfc.registry.Registry` (read lazily).
+    ``"module:REGISTRY"`` naming a :class:`tfc.registry.Registry` (read lazily); on a ``"float"``
+    key they are the words it takes besides a number (``tabor_threshold = "model"``).
     """
 
     key: str
@@ -199,7 +201,8 @@ HEAT = Section("heat", "Head–disk-interface heat-transfer model (spec §7; doc
       choices="tfc.air:MFP_LAWS", nullable=True),
     F("zhou_molecule", "choice", "vss", "Zhou's molecular model.", choices=("hs", "vss", "vhs")),
     F("zhou_xi", "float", None, "Zhou's ξ (default: the molecule's).", min=0.0, min_exclusive=True, nullable=True),
-    F("zhou_omega", "float", None, "Zhou's exponent ω (default: the molecule's).", nullable=True),
+    F("zhou_omega", "float", None, "Zhou's exponent ω (default: the molecule's).", min=-0.5, min_exclusive=True,
+      nullable=True),
     F("zhou_reference_temperature_C", "float", None, "Zhou's reference temperature T0 (default: ambient).",
       min=-273.15, min_exclusive=True, nullable=True),
     F("zhou_reference_mean_free_path_nm", "float", None, "Zhou's λ0 at T0 (default: the air's).", min=0.0,
@@ -239,18 +242,39 @@ INTERFACE = Section("interface", "Slider–disk interface: roughness, contact an
       choices=("dissertation-table-2.1", "dissertation-case-1", "dissertation-case-2", "dissertation-case-3")),
     F("contact_model", "choice", "none", "Asperity contact model.", choices="tfc.contact.asperity:CONTACT_MODELS"),
     F("adhesion_model", "choice", "none", "Adhesion model.", choices="tfc.adhesion:ADHESION_MODELS"),
-    F("surfaces", "table", None, "Rough surfaces combined (list of {name, sigma_nm, radius_um, density_per_um2}).",
+    F("surfaces", "tables", None, "Rough surfaces combined (list of {name, sigma_nm, radius_um, density_per_um2}).",
       nullable=True),
     F("sigma_nm", "float", None, "Equivalent-surface σ (instead of surfaces).", min=0.0, min_exclusive=True, nullable=True),
     F("asperity_radius_um", "float", None, "Asperity radius R.", min=0.0, min_exclusive=True, nullable=True),
     F("asperity_density_per_um2", "float", None, "Asperity density η.", min=0.0, min_exclusive=True, nullable=True),
     F("slider_E_GPa", "float", None, "Slider Young's modulus.", min=0.0, min_exclusive=True, nullable=True),
-    F("slider_poisson", "float", None, "Slider Poisson ratio.", min=-1.0, max=0.5, nullable=True),
+    F("slider_poisson", "float", None, "Slider Poisson ratio.", min=-1.0, min_exclusive=True, max=0.5,
+      nullable=True),
     F("disk_E_GPa", "float", None, "Disk Young's modulus.", min=0.0, min_exclusive=True, nullable=True),
-    F("disk_poisson", "float", None, "Disk Poisson ratio.", min=-1.0, max=0.5, nullable=True),
+    F("disk_poisson", "float", None, "Disk Poisson ratio.", min=-1.0, min_exclusive=True, max=0.5, nullable=True),
     F("E_GPa", "float", None, "Composite (Hertz) modulus instead of the four above.", min=0.0, min_exclusive=True,
       nullable=True),
+    F("poisson", "float", None, "With E_GPa: Poisson ratio of the softer material.", min=-1.0, min_exclusive=True,
+      max=0.5, nullable=True),
     F("hardness_GPa", "float", None, "Hardness of the softer material.", min=0.0, min_exclusive=True, nullable=True),
+    F("softer", "choice", None, "Which material is the softer one (its hardness and ν enter the plasticity "
+      "index); `auto`: the one with the smaller modulus.", choices=("auto", "slider", "disk"), nullable=True),
+    F("glide_reference", "choice", None, "Glide height from the combined surface (`combined`) or the disk's "
+      "alone (spec §2.7).", choices=("combined", "disk"), nullable=True),
+    F("glide_factor", "float", None, "Glide height in summit σ above the mean summit plane (spec §2.7, "
+      "Appendix A.13).", min=0.0, min_exclusive=True, nullable=True),
+    F("u_max", "float", None, "Summit-height truncation of the asperity integrals in σ_s (spec §3.5).", min=0.0,
+      min_exclusive=True, max=20.0, nullable=True),
+    F("ceb_area_upper", "choice", None, "Upper limit of the CEB contact-area integral.", choices=("infinity", "6wc"),
+      nullable=True),
+    F("below_zero", "choice", None, "Asperity models below d = 0 (outside their validity, spec §3.1): extend "
+      "the formula, clamp at d = 0, or error.", choices=("extend", "clamp", "error"), nullable=True),
+    F("adhesion_form", "choice", None, "Intermolecular law: the dissertation's modified form or the original.",
+      choices=("modified", "original"), nullable=True),
+    F("adhesion_negative", "choice", None, "Intermolecular law at negative spacing: zero or the formula.",
+      choices=("zero", "formula"), nullable=True),
+    F("tabor_threshold", "float", None, "Warning threshold of the Tabor parameter μ_T, or `model` (the adhesion "
+      "model's own bound).", min=0.0, min_exclusive=True, choices=("model",), nullable=True),
     F("lube_thickness_nm", "float", None, "Lubricant thickness t (d = FH − y_s − t).", min=0.0, nullable=True),
     F("hamaker_J", "float", None, "Hamaker constant A (two of A, Δγ, ε).", min=0.0, min_exclusive=True, nullable=True),
     F("surface_energy_J_m2", "float", None, "Δγ.", min=0.0, min_exclusive=True, nullable=True),
@@ -260,10 +284,10 @@ INTERFACE = Section("interface", "Slider–disk interface: roughness, contact an
       nullable=True),
     F("adhesion_long_range", "choice", "flat", "IDMT family: the flat law carries the long-range part (`flat`) "
       "or the summit part alone (`none`).", choices=("flat", "none")),
-    F("friction_coefficient", "float", None, "Coulomb friction coefficient.", min=0.0, nullable=True),
+    F("friction_coefficient", "float", None, "Coulomb friction coefficient.", min=0.0, max=2.0, nullable=True),
     F("separation_min_nm", "float", None, "Smallest FH of the contact curves.", nullable=True),
-    F("separation_max_nm", "float", None, "Largest FH of the contact curves.", nullable=True),
-    F("separation_points", "int", None, "Points of the contact curves.", min=2, nullable=True),
+    F("separation_max_nm", "float", None, "Largest FH of the contact curves (> separation_min_nm).", nullable=True),
+    F("separation_points", "int", None, "Points of the contact curves.", min=2, max=100000, nullable=True),
 ), builder="tfc.contact.interface:InterfaceParameters.from_dict")
 
 

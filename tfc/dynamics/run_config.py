@@ -28,61 +28,144 @@ Keys (every one carries its unit; defaults in brackets)::
                                 c_yaw_Nms_rad   [Table 5.1, spec §12.5]
     [dynamics.body]             density_kg_m3 [4240, AlTiC], mass_mg, I_pitch_kg_m2, I_roll_kg_m2,
                                 I_yaw_kg_m2 (overrides of the box values)
-    [dynamics.interface]        source ["table"] | "case" (the case's [interface] table: its roughness,
-                                materials, contact model, flat intermolecular Δγ/ε and friction act in
-                                the dynamics as in the static reference; only enabled, elastic and
-                                air_shear may be given besides), enabled [true], elastic [true], asperity_model ["gw"],
-                                adhesion_model ["intermolecular"] | "none", dgamma_J_m2 [0.008],
-                                eps_nm [0.4], friction_coefficient [0.3], air_shear [true],
-                                hardness_GPa [2.5], E_slider_GPa [450], nu_slider [0.21],
-                                E_disk_GPa [100], nu_disk [0.20], slider_roughness
-                                [[0.643, 7.147, 8.849]] and disk_roughness [[0.123, 14.204, 18.163]]
-                                as [sigma_nm, R_um, eta_per_um2] (Table 2.1: slider, disk 3)
+    [dynamics.interface]        source ["case"]: the case's [interface] (the same interface acts on the
+                                static reference and in the dynamics), any [interface] key given here
+                                overriding it for the dynamics | "table": this table alone, with the
+                                case's key names (contact_model ["gw"], adhesion_model ["intermolecular"]
+                                | "none", surface_energy_J_m2 [0.008], contact_distance_nm [0.4],
+                                friction_coefficient [0.3], hardness_GPa [2.5], slider_E_GPa [450],
+                                slider_poisson [0.21], disk_E_GPa [100], disk_poisson [0.20]) and
+                                slider_roughness [[0.643, 7.147, 8.849]], disk_roughness
+                                [[0.123, 14.204, 18.163]] as [sigma_nm, R_um, eta_per_um2] (Table 2.1:
+                                slider, disk 3); both: enabled [true], elastic [true], air_shear [true]
     [dynamics.protrusion]       source ["none"] | "npz" | "power"; npz_file; power_mW
     [dynamics.disk]             as [two_dof.disk] (docs/dynamics.md §4.6); speed_m_s defaults to
                                 the case's disk speed at the slider centre; track_mode adds "flat".
 
-Unknown keys get "did you mean"; all problems are collected into one :class:`ConfigError`.
+Every key is declared once (:data:`DYNAMICS`, :data:`SUSPENSION`, :data:`BODY`, :data:`DYNAMICS_INTERFACE`,
+:data:`PROTRUSION`; docs/configuration.md is generated from them) and checked by the case loader's
+rules (unknown keys with did-you-mean, types, bounds, choices); the old interface key names
+(``E_slider_GPa``, ``nu_slider``, ``dgamma_J_m2``, ``eps_nm``, ``asperity_model``, ...) are answered
+with their new names. All problems are collected into one :class:`ConfigError`.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping, Optional
 
+from ..config.loader import check_given, validate_table
+from ..config.schema import INTERFACE, Field as F, Section
 from ..errors import ConfigError, Problem
-from ..registry import did_you_mean
-from .slider_eom import ALTIC_DENSITY, Suspension
+from .slider_eom import ALTIC_DENSITY
 
-RUN_KEYS: dict[str, tuple[str, float, float]] = {   # key -> (attribute, SI factor, default in display units)
-    "duration_us": ("duration", 1e-6, 100.0), "step_ns": ("step", 1e-9, 100.0),
-    "reynolds_tolerance": ("reynolds_tol", 1.0, 1e-9), "air_floor_nm": ("air_floor", 1e-9, 0.1),
-    "newmark_beta": ("beta", 1.0, 0.25), "newmark_gamma": ("gamma", 1.0, 0.5),
-    "tolerance_nm": ("tol_z", 1e-9, 1e-5), "tolerance_urad": ("tol_angle", 1e-6, 1e-5),
-    "initial_dz_nm": ("dz", 1e-9, 0.0), "initial_dpitch_urad": ("dpitch", 1e-6, 0.0),
-    "initial_droll_urad": ("droll", 1e-6, 0.0), "initial_vz_mm_s": ("vz", 1e-3, 0.0),
-}
-INT_KEYS = {"grid_nx": 65, "grid_ny": 65, "dof": 3, "output_every": 1, "spectrum_nperseg": 0,
-            "max_iterations": 12, "max_halvings": 6}
-CHOICE_KEYS = {"grid_kind": ("graded", ("graded", "uniform")),
-               "reynolds_scheme": ("bdf2", ("bdf2", "bdf1")),
-               "tangent": ("film", ("film", "static"))}
-TABLES = {"suspension", "body", "interface", "protrusion", "disk"}
-SUSP_KEYS = {"k_z_N_m": "k_z", "c_z_Ns_m": "c_z", "k_pitch_Nm_rad": "k_pitch", "c_pitch_Nms_rad": "c_pitch",
-             "k_roll_Nm_rad": "k_roll", "c_roll_Nms_rad": "c_roll", "k_x_N_m": "k_x", "c_x_Ns_m": "c_x",
-             "k_y_N_m": "k_y", "c_y_Ns_m": "c_y", "k_yaw_Nm_rad": "k_yaw", "c_yaw_Nms_rad": "c_yaw"}
-BODY_KEYS = {"density_kg_m3": ("density", 1.0), "mass_mg": ("mass", 1e-6), "I_pitch_kg_m2": ("I_pitch", 1.0),
-             "I_roll_kg_m2": ("I_roll", 1.0), "I_yaw_kg_m2": ("I_yaw", 1.0)}
-IFACE_NUM = {"dgamma_J_m2": ("dgamma", 1.0, 0.008), "eps_nm": ("eps", 1e-9, 0.4),
-             "friction_coefficient": ("mu_f", 1.0, 0.3), "hardness_GPa": ("hardness", 1e9, 2.5),
-             "E_slider_GPa": ("E_slider", 1e9, 450.0), "nu_slider": ("nu_slider", 1.0, 0.21),
-             "E_disk_GPa": ("E_disk", 1e9, 100.0), "nu_disk": ("nu_disk", 1.0, 0.20)}
-IFACE_BOOL = {"enabled": True, "elastic": True, "air_shear": True}
-IFACE_OTHER = {"asperity_model", "adhesion_model", "slider_roughness", "disk_roughness", "source"}
-IFACE_SOURCES = ("table", "case")
-PROT_KEYS = {"source", "npz_file", "power_mW"}
-PROT_SOURCES = ("none", "npz", "power")
+_PER_STEP = "per-step coupling correction tolerance"
+
+DYNAMICS = Section("dynamics", "Coupled partial-contact slider dynamics (`workflow = \"dynamics\"`; spec §8.4, §9, "
+                   "§12.4; docs/dynamics_coupled.md). Sub-tables: `[dynamics.suspension]`, `[dynamics.body]`, "
+                   "`[dynamics.interface]`, `[dynamics.protrusion]`, `[dynamics.disk]`.", (
+    F("grid_nx", "int", 65, "Air-bearing / contact grid nodes along the length (graded like the static solver).",
+      min=9, max=1025),
+    F("grid_ny", "int", 65, "... along the width.", min=9, max=1025),
+    F("grid_kind", "choice", "graded", "Grid type.", choices=("graded", "uniform")),
+    F("dof", "int", 3, "Degrees of freedom: 3 (z, pitch, roll) or 6 (x, y, yaw too).", min=3, max=6),
+    F("duration_us", "float", 100.0, "Run length (the spec's 1 ms: 1000).", min=0.0, min_exclusive=True),
+    F("step_ns", "float", 100.0, "Newmark / Reynolds time step; divides duration_us (spec §9.1: at most 1000 ns).",
+      min=0.0, min_exclusive=True, max=1000.0),
+    F("output_every", "int", 1, "Record every n-th step.", min=1),
+    F("stats_start_us", "float", None, "Start of the statistics and spectra window (default: duration_us / 4); "
+      "< duration_us.", min=0.0, nullable=True),
+    F("spectrum_nperseg", "int", 0, "Welch segment length (0: automatic).", min=0),
+    F("slip_model", "choice", None, "Rarefaction model (default: the case's solver.slip_model).",
+      choices="tfc.airbearing.flow_factors:SLIP_MODELS", nullable=True),
+    F("reynolds_scheme", "choice", "bdf2", "Time discretization of the transient Reynolds equation.",
+      choices=("bdf2", "bdf1")),
+    F("reynolds_tolerance", "float", 1e-9, "Newton tolerance of the transient Reynolds solve.", min=0.0,
+      min_exclusive=True, si_name="reynolds_tol"),
+    F("air_floor_nm", "float", 0.1, "Air spacing floor in contact.", min=0.0, min_exclusive=True),
+    F("tangent", "choice", "film", "Tangent of the coupling iteration: the film stiffness or the static one.",
+      choices=("film", "static")),
+    F("newmark_beta", "float", 0.25, "Newmark β.", si_name="beta"),
+    F("newmark_gamma", "float", 0.5, "Newmark γ.", si_name="gamma"),
+    F("max_iterations", "int", 12, "Coupling iterations per step before the step is halved.", min=1),
+    F("max_halvings", "int", 6, "Step halvings before the run stops with the history.", min=0),
+    F("tolerance_nm", "float", 1e-5, f"{_PER_STEP} of z.", min=0.0, min_exclusive=True, si_name="tol_z"),
+    F("tolerance_urad", "float", 1e-5, f"{_PER_STEP} of the angles.", min=0.0, min_exclusive=True,
+      si_name="tol_angle"),
+    F("initial_dz_nm", "float", 0.0, "Initial offset from the static attitude: z.", si_name="dz"),
+    F("initial_dpitch_urad", "float", 0.0, "... pitch.", si_name="dpitch"),
+    F("initial_droll_urad", "float", 0.0, "... roll.", si_name="droll"),
+    F("initial_vz_mm_s", "float", 0.0, "Initial vertical velocity.", si_name="vz"),
+    F("suspension", "table", None, "`[dynamics.suspension]`.", nullable=True),
+    F("body", "table", None, "`[dynamics.body]`.", nullable=True),
+    F("interface", "table", None, "`[dynamics.interface]`.", nullable=True),
+    F("protrusion", "table", None, "`[dynamics.protrusion]`.", nullable=True),
+    F("disk", "table", None, "`[dynamics.disk]`.", nullable=True),
+))
+
+_T51 = "default: spec §12.5 Table 5.1"
+SUSPENSION = Section("dynamics.suspension", f"Suspension springs and dampers of the dynamics ({_T51}).", tuple(
+    F(key, "float", None, f"{what} ({_T51}).", min=0.0, nullable=True) for key, what in (
+        ("k_z_N_m", "Vertical stiffness"), ("c_z_Ns_m", "Vertical damping"),
+        ("k_pitch_Nm_rad", "Pitch stiffness"), ("c_pitch_Nms_rad", "Pitch damping"),
+        ("k_roll_Nm_rad", "Roll stiffness"), ("c_roll_Nms_rad", "Roll damping"),
+        ("k_x_N_m", "x stiffness (6 DOF)"), ("c_x_Ns_m", "x damping"), ("k_y_N_m", "y stiffness"),
+        ("c_y_Ns_m", "y damping"), ("k_yaw_Nm_rad", "Yaw stiffness"), ("c_yaw_Nms_rad", "Yaw damping"))))
+
+BODY = Section("dynamics.body", "Rigid-body mass and inertias (default: the slider box of AlTiC).", (
+    F("density_kg_m3", "float", ALTIC_DENSITY, "Density of the box.", min=0.0, min_exclusive=True),
+    F("mass_mg", "float", None, "Mass instead of the box's.", min=0.0, min_exclusive=True, nullable=True),
+    F("I_pitch_kg_m2", "float", None, "Pitch inertia instead of the box's.", min=0.0, min_exclusive=True,
+      nullable=True),
+    F("I_roll_kg_m2", "float", None, "Roll inertia instead of the box's.", min=0.0, min_exclusive=True,
+      nullable=True),
+    F("I_yaw_kg_m2", "float", None, "Yaw inertia instead of the box's.", min=0.0, min_exclusive=True,
+      nullable=True),
+))
+
+#: [dynamics.interface] keys of its own table (``source = "table"``): the case's [interface] keys
+#: (their bounds and docs) with the dynamic runs' defaults (spec §12.1, §12.4), plus two roughness triplets
+_TABLE_DEFAULTS = {"contact_model": "gw", "adhesion_model": "intermolecular", "surface_energy_J_m2": 0.008,
+                   "contact_distance_nm": 0.4, "friction_coefficient": 0.3, "hardness_GPa": 2.5,
+                   "slider_E_GPa": 450.0, "slider_poisson": 0.21, "disk_E_GPa": 100.0, "disk_poisson": 0.20}
+SLIDER_ROUGHNESS = [0.643, 7.147, 8.849]   # spec §12.1 Table 2.1: slider
+DISK_ROUGHNESS = [0.123, 14.204, 18.163]   # ... disk 3
+#: the keys the dynamics interface table had before it took the case's [interface] names
+RENAMED = {"E_slider_GPa": "slider_E_GPa", "nu_slider": "slider_poisson", "E_disk_GPa": "disk_E_GPa",
+           "nu_disk": "disk_poisson", "dgamma_J_m2": "surface_energy_J_m2", "eps_nm": "contact_distance_nm",
+           "asperity_model": "contact_model"}
+_SWITCHES = (
+    F("source", "choice", "case", "`case`: the case's `[interface]` (the same interface acts on the static "
+      "reference and in the dynamics), any of its keys given here overriding it; `table`: this table alone "
+      "(defaults: Table 2.1 slider on disk 3, GW + flat intermolecular adhesion, spec §12.4).",
+      choices=("case", "table")),
+    F("enabled", "bool", True, "Contact and adhesion forces on (false: air bearing only)."),
+    F("elastic", "bool", True, "Influence-coefficient elastic contact where the gap <= 0 (spec §4)."),
+    F("air_shear", "bool", True, "Air shear on the slider."),
+)
+DYNAMICS_INTERFACE = Section("dynamics.interface", "Slider–disk interface of the dynamics. With `source = "
+                             "\"case\"` (default) the keys of the case's [interface] override it for the "
+                             "dynamics; with `source = \"table\"` the keys below (the same names) define it.", (
+    *_SWITCHES,
+    *(replace(INTERFACE.field(k), default=d, nullable=False) for k, d in _TABLE_DEFAULTS.items()
+      if k != "adhesion_model"),
+    F("adhesion_model", "choice", "intermolecular", "The dynamic runs use the flat intermolecular law (spec §5.3) "
+      "or none.", choices=("intermolecular", "none")),
+    F("slider_roughness", "floats", SLIDER_ROUGHNESS, "table only: slider roughness [sigma_nm, R_um, "
+      "eta_per_um2] (Table 2.1 slider).", min=0.0, min_exclusive=True),
+    F("disk_roughness", "floats", DISK_ROUGHNESS, "table only: disk roughness [sigma_nm, R_um, eta_per_um2] "
+      "(Table 2.1 disk 3).", min=0.0, min_exclusive=True),
+))
+#: the keys ``source = "case"`` takes: the switches and the case's [interface] keys
+CASE_OVERRIDES = Section("dynamics.interface", "", (*_SWITCHES, *INTERFACE.fields))
+
+PROTRUSION = Section("dynamics.protrusion", "Thermal protrusion the slider flies with in the dynamics.", (
+    F("source", "choice", "none", "`none`, `npz`: a protrusion NPZ (tfc export-protrusion), `power`: the coupled "
+      "TFC loop at power_mW.", choices=("none", "npz", "power")),
+    F("npz_file", "str", None, "npz only: the NPZ, relative to the workflow file.", nullable=True),
+    F("power_mW", "float", None, "power only: heater power.", min=0.0, nullable=True),
+))
+
 TRACK_MODES = ("moving", "frozen", "flat")
 
 
@@ -120,91 +203,31 @@ class DynamicsSetup:
     resolved: dict = field(default_factory=dict)
 
 
-def _num(v: Any, path: str, problems: list[Problem]) -> Optional[float]:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        problems.append(Problem(path, f"must be a finite number, got {v!r}", v))
-        return None
-    return float(v)
-
-
-def _unknown(table: Mapping, allowed, prefix: str, problems: list[Problem]) -> None:
-    for key in table:
-        if key not in allowed:
-            problems.append(Problem(f"{prefix}.{key}", f"unknown key{did_you_mean(key, sorted(allowed))}; "
-                                    f"allowed: {', '.join(sorted(allowed))}", table[key]))
-
-
 def parse_dynamics_table(table: Mapping[str, Any], base_dir: str | Path = ".", *,
                          disk_speed: float = 10.0) -> DynamicsSetup:
-    """Validate the ``[dynamics]`` table and convert it to SI (module docstring)."""
+    """Validate the ``[dynamics]`` table (:data:`DYNAMICS` and its sub-tables) and convert it to SI.
+
+    The declarations check keys, types, bounds and choices; this function adds the rules between
+    keys (3 or 6 DOF, whole steps, the statistics window inside the run).
+    """
     problems: list[Problem] = []
     if not isinstance(table, Mapping):
         raise ConfigError([Problem("dynamics", "must be a table", table)])
-    allowed = set(RUN_KEYS) | set(INT_KEYS) | set(CHOICE_KEYS) | TABLES | {"slip_model", "stats_start_us"}
-    _unknown(table, allowed, "dynamics", problems)
-    run = {a: d * f for a, f, d in RUN_KEYS.values()}
-    res: dict[str, Any] = {}
-    for key, (attr, f, d) in RUN_KEYS.items():
-        v = table.get(key, d)
-        x = _num(v, f"dynamics.{key}", problems)
-        if x is not None:
-            run[attr] = x * f
-        res[key] = v
-    ints = {}
-    for key, d in INT_KEYS.items():
-        v = table.get(key, d)
-        if isinstance(v, bool) or not isinstance(v, int):
-            problems.append(Problem(f"dynamics.{key}", f"must be an integer, got {v!r}", v))
-            v = d
-        ints[key] = v
-        res[key] = v
-    choices = {}
-    for key, (d, allowed_c) in CHOICE_KEYS.items():
-        v = table.get(key, d)
-        if v not in allowed_c:
-            problems.append(Problem(f"dynamics.{key}", f"unknown value {v!r}{did_you_mean(v, allowed_c)}; "
-                                    f"allowed: {', '.join(allowed_c)}", v))
-            v = d
-        choices[key] = v
-        res[key] = v
-    slip = table.get("slip_model")
-    if slip is not None:
-        from ..airbearing.flow_factors import SLIP_MODELS
-
-        p = SLIP_MODELS.check(slip, "dynamics.slip_model")
-        if p:
-            problems.append(p)
-        res["slip_model"] = slip
-    if ints["dof"] not in (3, 6):
-        problems.append(Problem("dynamics.dof", "must be 3 or 6", ints["dof"]))
-    for key in ("grid_nx", "grid_ny"):
-        if not 9 <= ints[key] <= 1025:
-            problems.append(Problem(f"dynamics.{key}", "must be in [9, 1025]", ints[key]))
-    for key in ("output_every", "max_iterations"):
-        if ints[key] < 1:
-            problems.append(Problem(f"dynamics.{key}", "must be >= 1", ints[key]))
-    if ints["max_halvings"] < 0 or ints["spectrum_nperseg"] < 0:
-        problems.append(Problem("dynamics.max_halvings", "max_halvings and spectrum_nperseg must be >= 0",
-                                (ints["max_halvings"], ints["spectrum_nperseg"])))
-    dur, step = run["duration"], run["step"]
-    if not (dur > 0 and step > 0):
-        problems.append(Problem("dynamics.step_ns", "duration_us and step_ns must be > 0", (dur, step)))
-    else:
+    res, v = validate_table(DYNAMICS, table, problems)
+    if v.dof is not None and v.dof not in (3, 6):
+        problems.append(Problem("dynamics.dof", "must be 3 or 6", v.dof))
+    dur, step = v.duration, v.step
+    if dur and step:
         n = dur / step
         if abs(n - round(n)) > 1e-6 * n:
             problems.append(Problem("dynamics.step_ns", f"must divide duration_us ({dur * 1e6:g} us) into "
                                     f"whole steps", table.get("step_ns")))
-        if step > 1e-6 * (1 + 1e-12):
-            problems.append(Problem("dynamics.step_ns", "spec §9.1: the step must be at most 1000 ns",
-                                    table.get("step_ns")))
-    st = _num(table.get("stats_start_us", dur * 0.25e6), "dynamics.stats_start_us", problems)
+    st = res["stats_start_us"]
+    if st is None and dur:
+        st = res["stats_start_us"] = dur * 0.25e6
     stats_start = (st or 0.0) * 1e-6
-    res["stats_start_us"] = st
-    if not (0 <= stats_start < dur):
+    if dur and not (0 <= stats_start < dur):
         problems.append(Problem("dynamics.stats_start_us", "must be in [0, duration_us)", st))
-    for key in ("reynolds_tol", "air_floor", "tol_z", "tol_angle"):
-        if not run[key] > 0:
-            problems.append(Problem(f"dynamics.{key}", "must be > 0", run[key]))
     springs, sres = _parse_suspension(table.get("suspension", {}), problems)
     body, bres = _parse_body(table.get("body", {}), problems)
     iface, ires = _parse_interface(table.get("interface", {}), problems)
@@ -213,109 +236,69 @@ def parse_dynamics_table(table: Mapping[str, Any], base_dir: str | Path = ".", *
     if problems:
         raise ConfigError(problems)
     res.update({"suspension": sres, "body": bres, "interface": ires, "protrusion": pres, "disk": dres})
-    return DynamicsSetup(ints["grid_nx"], ints["grid_ny"], choices["grid_kind"], ints["dof"], dur, step,
-                         ints["output_every"], stats_start, ints["spectrum_nperseg"], slip,
-                         choices["reynolds_scheme"], run["reynolds_tol"], run["air_floor"], choices["tangent"],
-                         run["beta"], run["gamma"], ints["max_iterations"], ints["max_halvings"], run["tol_z"],
-                         run["tol_angle"], (run["dz"], run["dpitch"], run["droll"]), run["vz"], springs, body,
-                         iface, prot, disk, res)
+    return DynamicsSetup(v.grid_nx, v.grid_ny, v.grid_kind, v.dof, dur, step, v.output_every, stats_start,
+                         v.spectrum_nperseg, v.slip_model, v.reynolds_scheme, v.reynolds_tol, v.air_floor,
+                         v.tangent, v.beta, v.gamma, v.max_iterations, v.max_halvings, v.tol_z, v.tol_angle,
+                         (v.dz, v.dpitch, v.droll), v.vz, springs, body, iface, prot, disk, res)
+
+
+def _given(sec: Section, t: Any, problems: list[Problem]) -> tuple[dict, dict]:
+    """(display values given, SI values given) of a sub-table; the rest keeps the model's defaults."""
+    if not isinstance(t, Mapping):
+        problems.append(Problem(sec.name, "must be a table", t))
+        return {}, {}
+    n0 = len(problems)
+    check_given(sec, t, problems)
+    if len(problems) > n0:
+        return {}, {}
+    disp, vals = validate_table(sec, t, problems)
+    return ({k: disp[k] for k in t}, {f.name: getattr(vals, f.name) for f in sec.fields if f.key in t})
 
 
 def _parse_suspension(t: Any, problems: list[Problem]) -> tuple[dict, dict]:
+    from .slider_eom import Suspension
+
     base = Suspension.table_5_1()
-    out = {a: getattr(base, a) for a in SUSP_KEYS.values()}
-    if not isinstance(t, Mapping):
-        problems.append(Problem("dynamics.suspension", "must be a table", t))
-        return out, {}
-    _unknown(t, SUSP_KEYS, "dynamics.suspension", problems)
-    for key, attr in SUSP_KEYS.items():
-        if key in t:
-            x = _num(t[key], f"dynamics.suspension.{key}", problems)
-            if x is not None:
-                if x < 0:
-                    problems.append(Problem(f"dynamics.suspension.{key}", "must be >= 0", x))
-                out[attr] = x
-    return out, {k: out[a] for k, a in SUSP_KEYS.items()}
+    names = [f.name for f in SUSPENSION.fields]
+    out = {a: getattr(base, a) for a in names}
+    _, given = _given(SUSPENSION, t, problems)
+    out.update(given)
+    return out, {f.key: out[f.name] for f in SUSPENSION.fields}
 
 
 def _parse_body(t: Any, problems: list[Problem]) -> tuple[dict, dict]:
-    out: dict[str, float] = {"density": ALTIC_DENSITY}
-    if not isinstance(t, Mapping):
-        problems.append(Problem("dynamics.body", "must be a table", t))
-        return out, {}
-    _unknown(t, BODY_KEYS, "dynamics.body", problems)
-    res = {"density_kg_m3": ALTIC_DENSITY}
-    for key, (attr, f) in BODY_KEYS.items():
-        if key in t:
-            x = _num(t[key], f"dynamics.body.{key}", problems)
-            if x is not None:
-                if not x > 0:
-                    problems.append(Problem(f"dynamics.body.{key}", "must be > 0", x))
-                out[attr] = x * f
-                res[key] = x
-    return out, res
-
-
-def _roughness(v: Any, path: str, problems: list[Problem]):
-    if (not isinstance(v, (list, tuple)) or len(v) != 3
-            or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not x > 0 for x in v)):
-        problems.append(Problem(path, "must be [sigma_nm, R_um, eta_per_um2], all > 0", v))
-        return None
-    return (float(v[0]) * 1e-9, float(v[1]) * 1e-6, float(v[2]) * 1e12)
+    disp, given = _given(BODY, t, problems)
+    return {"density": ALTIC_DENSITY, **given}, {"density_kg_m3": ALTIC_DENSITY, **disp}
 
 
 def _parse_interface(t: Any, problems: list[Problem]) -> tuple[Optional[dict], dict]:
     if not isinstance(t, Mapping):
         problems.append(Problem("dynamics.interface", "must be a table", t))
         return None, {}
-    source = t.get("source", "table")
-    if source not in IFACE_SOURCES:
-        problems.append(Problem("dynamics.interface.source", f"unknown source {source!r}"
-                                f"{did_you_mean(str(source), IFACE_SOURCES)}; allowed: {', '.join(IFACE_SOURCES)}",
-                                source))
-        source = "table"
-    allowed = set(IFACE_NUM) | set(IFACE_BOOL) | IFACE_OTHER
-    if source == "case":              # one interface for the static reference and the dynamics
-        allowed = set(IFACE_BOOL) | {"source"}
-    _unknown(t, allowed, "dynamics.interface", problems)
-    out: dict[str, Any] = {"source": source}
-    res: dict[str, Any] = {"source": source}
-    for key, d in IFACE_BOOL.items():
-        v = t.get(key, d)
-        if not isinstance(v, bool):
-            problems.append(Problem(f"dynamics.interface.{key}", f"must be true or false, got {v!r}", v))
-            v = d
-        out[key] = res[key] = v
-    if source == "case":              # the rest comes from the case's [interface]
-        return (out if out["enabled"] else None), res
-    for key, (attr, f, d) in IFACE_NUM.items():
-        v = t.get(key, d)
-        x = _num(v, f"dynamics.interface.{key}", problems)
-        if x is not None:
-            if x < 0 or (key not in ("dgamma_J_m2", "friction_coefficient") and x == 0):
-                problems.append(Problem(f"dynamics.interface.{key}", "must be > 0", x))
-            out[attr] = x * f
-        res[key] = v
-    from ..contact.asperity import CONTACT_MODELS
-
-    am = t.get("asperity_model", "gw")
-    p = CONTACT_MODELS.check(am, "dynamics.interface.asperity_model")
-    if p:
-        problems.append(p)
-    out["asperity_model"] = res["asperity_model"] = am
-    ad = t.get("adhesion_model", "intermolecular")
-    if ad not in ("intermolecular", "none"):
-        problems.append(Problem("dynamics.interface.adhesion_model",
-                                f"unknown model {ad!r}{did_you_mean(ad, ['intermolecular', 'none'])}; the "
-                                f"dynamic runs use the flat intermolecular model (spec §5.3) or none", ad))
-    out["adhesion_model"] = res["adhesion_model"] = ad
-    sl = _roughness(t.get("slider_roughness", [0.643, 7.147, 8.849]), "dynamics.interface.slider_roughness",
-                    problems)
-    dk = _roughness(t.get("disk_roughness", [0.123, 14.204, 18.163]), "dynamics.interface.disk_roughness",
-                    problems)
-    out["surfaces"] = (sl, dk)
-    res["slider_roughness"] = t.get("slider_roughness", [0.643, 7.147, 8.849])
-    res["disk_roughness"] = t.get("disk_roughness", [0.123, 14.204, 18.163])
+    source = t.get("source", "case")
+    sec = CASE_OVERRIDES if source == "case" else DYNAMICS_INTERFACE
+    n0 = len(problems)
+    check_given(sec, t, problems, renamed=RENAMED)
+    if source == "case":   # the case's [interface] (built with the case), these keys override it
+        switches = {f.key: t.get(f.key, f.default) for f in _SWITCHES}
+        overrides = {k: x for k, x in t.items() if k not in switches}
+        out = {**switches, "overrides": overrides}
+        return (out if out["enabled"] and len(problems) == n0 else None), dict(t, **switches)
+    res, v = validate_table(DYNAMICS_INTERFACE, t if len(problems) == n0 else {}, problems)
+    out: dict[str, Any] = {"source": "table", "enabled": v.enabled, "elastic": v.elastic, "air_shear": v.air_shear,
+                           "dgamma": v.surface_energy, "eps": v.contact_distance, "mu_f": v.friction_coefficient,
+                           "hardness": v.hardness, "E_slider": v.slider_E, "nu_slider": v.slider_poisson,
+                           "E_disk": v.disk_E, "nu_disk": v.disk_poisson, "asperity_model": v.contact_model,
+                           "adhesion_model": v.adhesion_model}
+    rough = []
+    for key in ("slider_roughness", "disk_roughness"):
+        r = res[key]
+        if not (isinstance(r, list) and len(r) == 3):
+            problems.append(Problem(f"dynamics.interface.{key}", "must be [sigma_nm, R_um, eta_per_um2], all > 0", r))
+            rough.append(None)
+        else:
+            rough.append((float(r[0]) * 1e-9, float(r[1]) * 1e-6, float(r[2]) * 1e12))
+    out["surfaces"] = tuple(rough)
     return (out if out["enabled"] else None), res
 
 
@@ -323,8 +306,9 @@ def build_interface(spec: Optional[dict], case_interface: Any = None):
     """The :class:`~tfc.dynamics.interface.InterfaceModel` of a parsed interface table (or None).
 
     ``source = "case"``: built from ``case_interface`` (an
-    :class:`~tfc.contact.interface.InterfaceParameters`, the case's ``[interface]``): its equivalent
-    surface, composite modulus, hardness, contact model, flat intermolecular law and friction.
+    :class:`~tfc.contact.interface.InterfaceParameters`, the case's ``[interface]``), with the keys
+    the table gives overriding the case's (:func:`interface_with_overrides`): its equivalent surface,
+    composite modulus, hardness, contact model, flat intermolecular law and friction.
     """
     if spec is None:
         return None
@@ -354,6 +338,8 @@ def _interface_from_case(spec: dict, ip: Any):
     if ip is None:
         raise ConfigError([Problem("dynamics.interface.source", "'case' needs a case with an [interface] "
                                    "table", "case")])
+    if spec.get("overrides"):
+        ip = interface_with_overrides(ip, spec["overrides"])
     problems = []
     if ip.adhesion_model not in ("none", "intermolecular"):
         problems.append(Problem("interface.adhesion_model", "the dynamic runs use the flat intermolecular "
@@ -369,33 +355,54 @@ def _interface_from_case(spec: dict, ip: Any):
                           mu_f=ip.friction_coefficient, elastic=spec["elastic"], air_shear=spec["air_shear"])
 
 
+#: groups of [interface] keys that replace one another (InterfaceParameters.from_dict): an override
+#: naming one key of a group drops the case's values of the group's other keys
+_REPLACING = ({"surfaces", "sigma_nm", "asperity_radius_um", "asperity_density_per_um2"},
+              {"E_GPa", "poisson", "slider_E_GPa", "slider_poisson", "disk_E_GPa", "disk_poisson"})
+#: two of the three adhesion constants define the law (spec §5.2): an override of one keeps the
+#: case's others in this order of preference
+_ADHESION = ("contact_distance_nm", "surface_energy_J_m2", "hamaker_J")
+
+
+def interface_with_overrides(ip: Any, overrides: Mapping[str, Any]):
+    """The case's interface (:class:`~tfc.contact.interface.InterfaceParameters`) with the keys of
+    ``[dynamics.interface]`` (the case's [interface] names) overriding its resolved table."""
+    from ..contact.interface import InterfaceParameters
+
+    base = dict(ip.display)
+    for group in _REPLACING:
+        if group & set(overrides):
+            for k in group - set(overrides):
+                base.pop(k, None)
+    given = [k for k in _ADHESION if overrides.get(k) is not None]
+    if given:
+        keep = [k for k in _ADHESION if k not in given and base.get(k) is not None][:max(0, 2 - len(given))]
+        for k in _ADHESION:
+            if k not in given and k not in keep:
+                base.pop(k, None)
+    return InterfaceParameters.from_dict({**base, **overrides}, path="dynamics.interface")
+
+
 def _parse_protrusion(t: Any, base_dir: Path, problems: list[Problem]) -> tuple[dict, dict]:
-    if not isinstance(t, Mapping):
-        problems.append(Problem("dynamics.protrusion", "must be a table", t))
-        return {"source": "none"}, {}
-    _unknown(t, PROT_KEYS, "dynamics.protrusion", problems)
-    src = t.get("source", "none")
-    if src not in PROT_SOURCES:
-        problems.append(Problem("dynamics.protrusion.source", f"unknown source {src!r}"
-                                f"{did_you_mean(src, PROT_SOURCES)}; allowed: {', '.join(PROT_SOURCES)}", src))
-        return {"source": "none"}, {"source": src}
-    out: dict[str, Any] = {"source": src}
-    res: dict[str, Any] = {"source": src}
-    if src == "npz":
-        f = t.get("npz_file")
-        if not isinstance(f, str) or not f:
+    n0 = len(problems)
+    res, v = validate_table(PROTRUSION, t, problems)
+    if len(problems) > n0:
+        return {"source": "none"}, res
+    out: dict[str, Any] = {"source": v.source}
+    res = {"source": v.source}
+    if v.source == "npz":
+        f = v.npz_file
+        if not f:
             problems.append(Problem("dynamics.protrusion.npz_file", "a protrusion NPZ (tfc export-protrusion) "
                                     "is required for source = 'npz'", f))
         else:
             p = Path(f)
             out["npz_file"] = str(p if p.is_absolute() else base_dir / p)
             res["npz_file"] = f
-    elif src == "power":
-        x = _num(t.get("power_mW"), "dynamics.protrusion.power_mW", problems)
-        if x is not None and x < 0:
-            problems.append(Problem("dynamics.protrusion.power_mW", "must be >= 0", x))
-        out["power"] = (x or 0.0) * 1e-3
-        res["power_mW"] = x
+    elif v.source == "power":
+        if v.power is None:
+            problems.append(Problem("dynamics.protrusion.power_mW", "is required for source = 'power'"))
+        out["power"] = (res.setdefault("power_mW", t.get("power_mW")) or 0.0) * 1e-3
     return out, res
 
 
