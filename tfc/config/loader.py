@@ -280,6 +280,24 @@ def _protocol_cross_checks(sec: Section, d: Mapping[str, Any], problems: list[Pr
                                     above[0]))
 
 
+def validate_given(sec: Section, value: Any, problems: list[Problem], path: str | None = None,
+                   renamed: Mapping[str, str] | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(display values, SI values by attribute name) of the keys a table gives, checked against
+    :class:`Section` ``sec`` (problems appended); the keys it leaves out keep the model's own
+    defaults (e.g. Table 6.2 values in SI, which a display-unit default would round)."""
+    path = path or sec.name
+    if not isinstance(value, Mapping):
+        problems.append(Problem(path, f"must be a table, got {_show(value)}", value))
+        return {}, {}
+    sub: list[Problem] = []
+    check_given(sec, value, sub, path, renamed)
+    problems.extend(sub)
+    bad = {p.path for p in sub}
+    ok = {k: v for k, v in value.items() if k in sec.keys() and f"{path}.{k}" not in bad}
+    disp, vals = _validate_section(Section(sec.name, "", tuple(sec.field(k) for k in ok)), ok, [], path)
+    return disp, vals
+
+
 def _unknown_key(key: str, known: list[str], path: str, value: Any,
                  renamed: Mapping[str, str] | None = None) -> Problem:
     if renamed and key in renamed:
@@ -364,6 +382,8 @@ def _check_value(f: Field, v: Any, path: str, problems: list[Problem]) -> tuple[
         if not isinstance(v, Mapping):
             return bad(f"expected a table, got {_show(v)}")
         return dict(v), True
+    if f.kind == "any":   # checked by its own reader (sweep files)
+        return v, True
     if f.kind == "tables":
         if not isinstance(v, list) or not all(isinstance(x, Mapping) for x in v):
             return bad(f"expected a list of tables, got {_show(v)}")
@@ -478,7 +498,8 @@ def _describe(f: Field) -> str:
     if f.kind == "choice":
         return "one of " + ", ".join(f.choice_names())
     text = {"float": "a number", "int": "an integer", "bool": "true/false", "str": "a string",
-            "floats": "a list of numbers", "table": "a table", "tables": "a list of tables"}[f.kind]
+            "floats": "a list of numbers", "table": "a table", "tables": "a list of tables",
+            "any": "a value"}[f.kind]
     b = f.bounds_text()
     return text + _unit_text(f) + (f", {b}" if b else "")
 

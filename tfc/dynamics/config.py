@@ -22,39 +22,97 @@ from typing import Any, Mapping, Optional
 
 import numpy as np
 
+from ..config.loader import check_given, validate_given
+from ..config.schema import Field as F, Section
 from ..errors import ConfigError, Problem
 from ..registry import did_you_mean
-from .two_dof import (DiskExcitation, FlatDisk, OnoYamaneParameters,
+from .two_dof import (AIR_CUTOFFS, MENISCUS_SHAPES, DiskExcitation, FlatDisk, OnoYamaneParameters,
                       TrackExcitation, Waviness)
 
-# key -> (attribute, factor to SI)
-PARAM_KEYS: dict[str, tuple[str, float]] = {
-    "b_mm": ("b", 1e-3), "mass_mg": ("mass", 1e-6), "inertia_kg_m2": ("inertia", 1.0),
-    "d_h_mm": ("d_h", 1e-3), "d_f_mm": ("d_f", 1e-3), "d_r_mm": ("d_r", 1e-3),
-    "k_N_m": ("k", 1.0), "k_theta_Nm_rad": ("k_theta", 1.0), "zeta": ("zeta", 1.0),
-    "zeta_theta": ("zeta_theta", 1.0), "k_f0_N_m": ("k_f0", 1.0), "k_r0_N_m": ("k_r0", 1.0),
-    "zeta_f": ("zeta_f", 1.0), "zeta_r": ("zeta_r", 1.0), "mu_f": ("mu_f", 1.0),
-    "no_fly_nm": ("no_fly", 1e-9), "theta0_urad": ("theta0", 1e-6), "fh0_nm": ("fh0", 1e-9),
-}
-CONTACT_KEYS: dict[str, tuple[str, float]] = {
-    "k_c_N_m": ("k_c", 1.0), "f_c0_mN": ("f_c0", 1e-3), "f_m_mN": ("f_m", 1e-3),
-    "d_s_nm": ("d_s", 1e-9), "d_e_nm": ("d_e", 1e-9),
-}
-RUN_KEYS: dict[str, tuple[str, float]] = {
-    "initial_fh_nm": ("initial_fh", 1e-9), "initial_pitch_urad": ("initial_pitch", 1e-6),
-    "initial_vz_mm_s": ("initial_vz", 1e-3), "duration_us": ("duration", 1e-6),
-    "step_ns": ("step", 1e-9), "stats_start_us": ("stats_start", 1e-6),
-    "check_step_ns": ("check_step", 1e-9),
-}
-INT_KEYS = {"output_every": 1, "spectrum_nperseg": 0}
-STRING_KEYS = {"meniscus_shape": "constant", "air_cutoff": "no-fly", "energy_mode": "complete"}
-BOOL_KEYS = {"contact": True}
+# time steps per period of the fastest linearised mode that a run must take (accuracy, not only
+# stability: the integrator would otherwise step over the air-bearing resonance it is meant to show)
+STEPS_PER_PERIOD = 20
+
+_T62 = "default: spec §11.6 Table 6.2"
+#: the [two_dof] keys (display units); the Ono–Yamane parameters keep their Table 6.2 values (SI) unless given
+TWO_DOF = Section("two_dof", "The Ono–Yamane 2-DOF contact-slider model (`workflow = \"two-dof\"`; spec §11, "
+                  "docs/dynamics.md). Sub-table `[two_dof.disk]`.", (
+    F("b_mm", "float", 0.3, f"Half length of the slider's contact pad region ({_T62}).", min=0.0),
+    F("mass_mg", "float", 1.59, f"Slider mass ({_T62}).", min=0.0, min_exclusive=True),
+    F("inertia_kg_m2", "float", 2.19e-13, f"Pitch inertia ({_T62}).", min=0.0, min_exclusive=True),
+    F("d_h_mm", "float", -0.550, f"Head (transducer) position from the centre of mass ({_T62})."),
+    F("d_f_mm", "float", 0.250, f"Front air-bearing spring position ({_T62})."),
+    F("d_r_mm", "float", -0.525, f"Rear air-bearing spring position ({_T62})."),
+    F("k_N_m", "float", 4.9, f"Suspension stiffness ({_T62}).", min=0.0),
+    F("k_theta_Nm_rad", "float", 1.6e-4, f"Suspension pitch stiffness ({_T62}).", min=0.0),
+    F("zeta", "float", 0.002, f"Suspension damping ratio ({_T62}).", min=0.0),
+    F("zeta_theta", "float", 0.002, f"Suspension pitch damping ratio ({_T62}).", min=0.0),
+    F("k_f0_N_m", "float", 5.0e5, f"Front air-bearing stiffness at the reference FH ({_T62}).", min=0.0,
+      min_exclusive=True),
+    F("k_r0_N_m", "float", 1.3e6, f"Rear air-bearing stiffness ({_T62}).", min=0.0, min_exclusive=True),
+    F("zeta_f", "float", 0.01, f"Front air-bearing damping ratio ({_T62}).", min=0.0),
+    F("zeta_r", "float", 0.01, f"Rear air-bearing damping ratio ({_T62}).", min=0.0),
+    F("mu_f", "float", 1.0, f"Friction coefficient ({_T62}).", min=0.0),
+    F("no_fly_nm", "float", 0.3, f"No-fly spacing d1 of the air cut-off ({_T62}).", min=0.0, min_exclusive=True),
+    F("theta0_urad", "float", 90.0, f"Static pitch ({_T62})."),
+    F("fh0_nm", "float", 7.0, f"Static head FH ({_T62})."),
+    F("k_c_N_m", "float", None, f"Contact stiffness ({_T62}).", min=0.0, nullable=True),
+    F("f_c0_mN", "float", None, f"Contact force offset ({_T62}).", min=0.0, nullable=True),
+    F("f_m_mN", "float", None, f"Meniscus force ({_T62}).", min=0.0, nullable=True),
+    F("d_s_nm", "float", None, f"Touch-down FH of the meniscus band ({_T62}).", min=0.0, min_exclusive=True,
+      nullable=True),
+    F("d_e_nm", "float", None, f"Take-off FH (> d_s_nm) ({_T62}).", nullable=True),
+    F("meniscus_shape", "choice", "constant", "Meniscus force on the band (d_s, d_e).", choices=MENISCUS_SHAPES),
+    F("air_cutoff", "choice", "no-fly", "Air-bearing cut-off: at no_fly_nm or at touch-down.", choices=AIR_CUTOFFS),
+    F("initial_fh_nm", "float", 250.0, "Initial excitation: head FH."),
+    F("initial_pitch_urad", "float", 0.0, "Initial pitch offset."),
+    F("initial_vz_mm_s", "float", 0.0, "Initial vertical velocity."),
+    F("duration_us", "float", 500.0, "Run length.", min=0.0, min_exclusive=True),
+    F("step_ns", "float", 10.0, "Time step: divides duration_us and resolves the fastest air-bearing mode "
+      f"({STEPS_PER_PERIOD} steps per period).", min=0.0, min_exclusive=True),
+    F("stats_start_us", "float", 200.0, "Start of the statistics window (< duration_us).", min=0.0),
+    F("check_step_ns", "float", 0.0, "Step of a companion run checking time-step convergence (0: off; divides "
+      "step_ns).", min=0.0),
+    F("output_every", "int", 1, "Record every n-th step.", min=1),
+    F("spectrum_nperseg", "int", 0, "Welch segment length (0: automatic).", min=0),
+    F("energy_mode", "choice", "complete", "Energy balance: complete or as the literature writes it.",
+      choices=("complete", "literal")),
+    F("contact", "bool", True, "Contact and meniscus forces on."),
+    F("equilibrium_fh_range_nm", "floats", None, "Scan range [low, high] of the static-equilibrium finder "
+      "(default: the static FH − 20 … + 60 nm).", nullable=True),
+    F("equilibrium_pitch_range_urad", "floats", None, "... pitch range (default: θ0 ± 150 µrad).", nullable=True),
+    F("disk", "table", None, "`[two_dof.disk]`.", nullable=True),
+))
 #: scan ranges of the static-equilibrium finder (pad FH in nm, pitch in µrad; absolute values)
 RANGE_KEYS = {"equilibrium_fh_range_nm": 1e-9, "equilibrium_pitch_range_urad": 1e-6}
+#: keys of the Ono–Yamane parameters and of its contact model
+_CONTACT = ("k_c_N_m", "f_c0_mN", "f_m_mN", "d_s_nm", "d_e_nm")
+_PARAMS = tuple(f.key for f in TWO_DOF.fields[:18])
 DISK_KINDS = ("flat", "waviness", "synthetic", "track")
-DISK_KEYS = {"kind", "speed_m_s", "waviness", "track_csv", "track_mode", "xi0_mm", "rms_nm",
-             "length_mm", "dx_um", "f_min_kHz", "f_max_kHz", "exponent", "seed", "burnish",
-             "burnish_window_um", "burnish_residual_nm", "burnish_cutoff_kHz"}
+DISK = Section("two_dof.disk", "Disk surface under the slider (spec §9.6, §10): flat, sinusoidal waviness, "
+               "a synthetic random track or a measured one; also `[dynamics.disk]` (there `track_mode` adds "
+               "`flat` and speed_m_s defaults to the case's disk speed).", (
+    F("kind", "choice", "flat", "Disk surface.", choices=DISK_KINDS),
+    F("speed_m_s", "float", 10.0, "Disk speed under the slider.", min=0.0, min_exclusive=True),
+    F("waviness", "tables", None, "waviness: `[[...waviness]]` entries with amplitude_nm, frequency_kHz or "
+      "wavelength_um, phase_deg.", nullable=True),
+    F("track_csv", "str", None, "track: a measured track (CSV), relative to the workflow file.", nullable=True),
+    F("track_mode", "choice", "moving", "Track under the slider: moving with the disk, or frozen.",
+      choices=("moving", "frozen", "flat")),
+    F("xi0_mm", "float", None, "Track position under the slider at t = 0.", nullable=True),
+    F("rms_nm", "float", None, "synthetic: RMS roughness.", min=0.0, min_exclusive=True, nullable=True),
+    F("length_mm", "float", None, "synthetic: track length.", min=0.0, min_exclusive=True, nullable=True),
+    F("dx_um", "float", None, "synthetic: sample spacing.", min=0.0, min_exclusive=True, nullable=True),
+    F("f_min_kHz", "float", None, "synthetic: lowest frequency.", min=0.0, nullable=True),
+    F("f_max_kHz", "float", None, "synthetic: highest frequency.", min=0.0, min_exclusive=True, nullable=True),
+    F("exponent", "float", None, "synthetic: spectral exponent.", nullable=True),
+    F("seed", "int", None, "synthetic: random seed.", nullable=True),
+    F("burnish", "choice", "none", "Burnishing of a track.", choices=("none", "running-line", "lowpass")),
+    F("burnish_window_um", "float", None, "running-line window.", min=0.0, min_exclusive=True, nullable=True),
+    F("burnish_residual_nm", "float", None, "running-line residual.", min=0.0, nullable=True),
+    F("burnish_cutoff_kHz", "float", None, "lowpass cut-off.", min=0.0, min_exclusive=True, nullable=True),
+))
+DISK_KEYS = set(DISK.keys())
 WAVE_KEYS = {"amplitude_nm", "frequency_kHz", "wavelength_um", "phase_deg"}
 BURNISH = ("none", "running-line", "lowpass")
 
@@ -91,9 +149,6 @@ def _num(v: Any, path: str, problems: list[Problem]) -> Optional[float]:
     return float(v)
 
 
-# time steps per period of the fastest linearised mode that a run must take (accuracy, not only
-# stability: the integrator would otherwise step over the air-bearing resonance it is meant to show)
-STEPS_PER_PERIOD = 20
 
 
 def fastest_period(params) -> float:
@@ -108,67 +163,31 @@ def parse_two_dof_table(table: Mapping[str, Any], base_dir: str | Path = ".") ->
     problems: list[Problem] = []
     if not isinstance(table, Mapping):
         raise ConfigError([Problem("two_dof", "must be a table", table)])
-    allowed = set(PARAM_KEYS) | set(CONTACT_KEYS) | set(RUN_KEYS) | set(INT_KEYS) | \
-        set(STRING_KEYS) | set(BOOL_KEYS) | set(RANGE_KEYS) | {"disk"}
-    ranges: dict[str, Optional[tuple]] = {k: None for k in RANGE_KEYS}
+    _, si = validate_given(TWO_DOF, table, problems)
+    attr = {f.key: f.name for f in TWO_DOF.fields}
     base = OnoYamaneParameters.table_6_2()
-    pvals: dict[str, Any] = {}
-    cvals: dict[str, Any] = {}
-    run = dict(DEFAULT_RUN)
-    ints = dict(INT_KEYS)
-    strings = dict(STRING_KEYS)
-    bools = dict(BOOL_KEYS)
-    for key, v in table.items():
-        path = f"two_dof.{key}"
-        if key not in allowed:
-            problems.append(Problem(path, f"unknown key{did_you_mean(key, sorted(allowed))}", v))
-        elif key in PARAM_KEYS:
-            x = _num(v, path, problems)
-            if x is not None:
-                pvals[PARAM_KEYS[key][0]] = x * PARAM_KEYS[key][1]
-        elif key in CONTACT_KEYS:
-            x = _num(v, path, problems)
-            if x is not None:
-                cvals[CONTACT_KEYS[key][0]] = x * CONTACT_KEYS[key][1]
-        elif key in RUN_KEYS:
-            x = _num(v, path, problems)
-            if x is not None:
-                run[RUN_KEYS[key][0]] = x * RUN_KEYS[key][1]
-        elif key in INT_KEYS:
-            if isinstance(v, bool) or not isinstance(v, int):
-                problems.append(Problem(path, f"must be an integer, got {v!r}", v))
-            else:
-                ints[key] = v
-        elif key in STRING_KEYS:
-            if not isinstance(v, str):
-                problems.append(Problem(path, f"must be a string, got {v!r}", v))
-            else:
-                strings[key] = v
-        elif key in RANGE_KEYS:
-            ok = isinstance(v, (list, tuple)) and len(v) == 2
-            xs = [_num(x, path, problems) for x in v] if ok else []
-            if not ok:
-                problems.append(Problem(path, "must be [low, high]", v))
-            elif None not in xs:
-                if not xs[1] > xs[0]:
-                    problems.append(Problem(path, "must be [low, high] with low < high", v))
-                else:
-                    ranges[key] = (xs[0] * RANGE_KEYS[key], xs[1] * RANGE_KEYS[key])
-        elif key in BOOL_KEYS:
-            if not isinstance(v, bool):
-                problems.append(Problem(path, f"must be true or false, got {v!r}", v))
-            else:
-                bools[key] = v
+    pvals = {attr[k]: si[attr[k]] for k in _PARAMS if attr[k] in si}
+    cvals = {attr[k]: si[attr[k]] for k in _CONTACT if attr[k] in si}
+    run = dict(DEFAULT_RUN)   # SI defaults, as the run always took them
+    run.update({a: si[a] for a in run if a in si})
+    ints = {k: si.get(k, TWO_DOF.field(k).default) for k in ("output_every", "spectrum_nperseg")}
+    strings = {k: si.get(k, TWO_DOF.field(k).default) for k in ("meniscus_shape", "air_cutoff", "energy_mode")}
+    bools = {"contact": si.get("contact", True)}
+    ranges: dict[str, Optional[tuple]] = {}
+    for key in RANGE_KEYS:
+        r = si.get(attr[key])
+        ranges[key] = None
+        if r is None:
+            continue
+        if len(r) != 2:
+            problems.append(Problem(f"two_dof.{key}", "must be [low, high]", table.get(key)))
+        elif not r[1] > r[0]:
+            problems.append(Problem(f"two_dof.{key}", "must be [low, high] with low < high", table.get(key)))
+        else:
+            ranges[key] = (r[0], r[1])
     contact = replace(base.contact, meniscus_shape=strings["meniscus_shape"], **cvals)
     params = replace(base, contact=contact, air_cutoff=strings["air_cutoff"], **pvals)
     problems += params.problems()
-    if strings["energy_mode"] not in ("complete", "literal"):
-        problems.append(Problem("two_dof.energy_mode", f"unknown mode {strings['energy_mode']!r}"
-                                f"{did_you_mean(strings['energy_mode'], ['complete', 'literal'])}; "
-                                f"allowed: complete, literal", strings["energy_mode"]))
-    for name, key in (("duration", "duration_us"), ("step", "step_ns")):
-        if not run[name] > 0:
-            problems.append(Problem(f"two_dof.{key}", "must be > 0", table.get(key)))
     if run["step"] > 0 and not params.problems():
         period = fastest_period(params)
         if run["step"] > period / STEPS_PER_PERIOD:
@@ -189,11 +208,6 @@ def parse_two_dof_table(table: Mapping[str, Any], base_dir: str | Path = ".") ->
     if not (0 <= run["stats_start"] < run["duration"]):
         problems.append(Problem("two_dof.stats_start_us", "must be in [0, duration_us)",
                                 table.get("stats_start_us")))
-    if ints["output_every"] < 1:
-        problems.append(Problem("two_dof.output_every", "must be >= 1", ints["output_every"]))
-    if ints["spectrum_nperseg"] < 0:
-        problems.append(Problem("two_dof.spectrum_nperseg", "must be >= 0 (0 = automatic)",
-                                ints["spectrum_nperseg"]))
     disk, disk_resolved = _parse_disk(table.get("disk", {}), Path(base_dir), problems)
     if problems:
         raise ConfigError(problems)
@@ -215,13 +229,22 @@ def parse_two_dof_table(table: Mapping[str, Any], base_dir: str | Path = ".") ->
 
 
 def _parse_disk(d: Any, base_dir: Path, problems: list[Problem]) -> tuple[dict, dict]:
+    """The disk table (:data:`DISK`): its declared keys checked first (the common messages), then
+    the rules of each disk kind (a problem at a path already reported is not repeated)."""
     if not isinstance(d, Mapping):
         problems.append(Problem("two_dof.disk", "must be a table", d))
         return {"kind": "flat"}, {"kind": "flat"}
-    for key in d:
-        if key not in DISK_KEYS:
-            problems.append(Problem(f"two_dof.disk.{key}", f"unknown key{did_you_mean(key, sorted(DISK_KEYS))}",
-                                    d[key]))
+    declared: list[Problem] = []
+    check_given(DISK, d, declared)
+    own: list[Problem] = []
+    try:
+        return _disk_kind(d, base_dir, own)
+    finally:
+        seen = {p.path for p in declared}
+        problems.extend(declared + [p for p in own if p.path not in seen])
+
+
+def _disk_kind(d: Mapping[str, Any], base_dir: Path, problems: list[Problem]) -> tuple[dict, dict]:
     kind = d.get("kind", "flat")
     if kind not in DISK_KINDS:
         problems.append(Problem("two_dof.disk.kind", f"unknown disk kind {kind!r}{did_you_mean(kind, DISK_KINDS)}; "

@@ -54,7 +54,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping, Optional
 
-from ..config.loader import check_given, validate_table
+from ..config.loader import check_given, validate_given, validate_table
 from ..config.schema import INTERFACE, Field as F, Section
 from ..errors import ConfigError, Problem
 from .slider_eom import ALTIC_DENSITY
@@ -242,32 +242,19 @@ def parse_dynamics_table(table: Mapping[str, Any], base_dir: str | Path = ".", *
                          (v.dz, v.dpitch, v.droll), v.vz, springs, body, iface, prot, disk, res)
 
 
-def _given(sec: Section, t: Any, problems: list[Problem]) -> tuple[dict, dict]:
-    """(display values given, SI values given) of a sub-table; the rest keeps the model's defaults."""
-    if not isinstance(t, Mapping):
-        problems.append(Problem(sec.name, "must be a table", t))
-        return {}, {}
-    n0 = len(problems)
-    check_given(sec, t, problems)
-    if len(problems) > n0:
-        return {}, {}
-    disp, vals = validate_table(sec, t, problems)
-    return ({k: disp[k] for k in t}, {f.name: getattr(vals, f.name) for f in sec.fields if f.key in t})
-
-
 def _parse_suspension(t: Any, problems: list[Problem]) -> tuple[dict, dict]:
     from .slider_eom import Suspension
 
     base = Suspension.table_5_1()
     names = [f.name for f in SUSPENSION.fields]
     out = {a: getattr(base, a) for a in names}
-    _, given = _given(SUSPENSION, t, problems)
+    _, given = validate_given(SUSPENSION, t, problems)
     out.update(given)
     return out, {f.key: out[f.name] for f in SUSPENSION.fields}
 
 
 def _parse_body(t: Any, problems: list[Problem]) -> tuple[dict, dict]:
-    disp, given = _given(BODY, t, problems)
+    disp, given = validate_given(BODY, t, problems)
     return {"density": ALTIC_DENSITY, **given}, {"density_kg_m3": ALTIC_DENSITY, **disp}
 
 

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from ..config.schema import Field as _F, Section as _Section
 from ..config.toml import read_toml
 from ..errors import ConfigError, Problem
 from ..io.inputs import content_hash
@@ -47,10 +48,43 @@ from ..workflows.base import apply_overrides, check_workflow_doc, load_workflow
 
 log = logging.getLogger(__name__)
 
-TOP_KEYS = ("name", "description", "base", "sweep")
-SWEEP_KEYS = ("axes", "zip", "imports", "cache", "plots", "name", "description")
-AXIS_KEYS = ("field", "values", "linspace", "label")
-ZIP_KEYS = ("axes", "label")
+#: the tables of a sweep file, declared once (docs/configuration.md; this module checks them)
+SWEEP_FILE = _Section("sweep file", "A sweep file (`tfc sweep FILE`, docs/sweeps.md): a base workflow and the "
+                      "fields it varies; `tfc check FILE` dry-validates every case.", (
+    _F("name", "str", None, "Name of the sweep (default: the file name).", nullable=True),
+    _F("description", "str", None, "Free text.", nullable=True),
+    _F("base", "any", None, "The workflow: a workflow TOML (relative to the sweep file) or an "
+       "inline workflow table.", nullable=True),
+    _F("sweep", "table", None, "`[sweep]`.", nullable=True),
+))
+SWEEP_TABLE = _Section("sweep", "The swept dimensions and the sweep's settings.", (
+    _F("axes", "tables", None, "`[[sweep.axes]]`: one product dimension each.", nullable=True),
+    _F("zip", "tables", None, "`[[sweep.zip]]`: axes of equal length stepped together.", nullable=True),
+    _F("imports", "any", None, "Module names or `.py` files (relative to the sweep file) registering extra "
+       "workflows, imported in the sweep process and every worker.", nullable=True),
+    _F("cache", "str", None, "Case cache directory (default `<out>/sweep-cache`; `--cache DIR` overrides).",
+       nullable=True),
+    _F("plots", "any", True, "Which headline results get a comparison plot: true (every numeric one, at most "
+       "24), false, or a list of names."),
+    _F("name", "str", None, "Name of the sweep.", nullable=True),
+    _F("description", "str", None, "Free text.", nullable=True),
+))
+SWEEP_AXIS = _Section("sweep.axes", "One swept field.", (
+    _F("field", "str", None, "Dotted path as `apply_overrides` takes it: `case.<section>.<key>` (a case field "
+       "through the workflow's [overrides]) or `<kind>.<key>` (a protocol field)."),
+    _F("values", "any", None, "A non-empty list of values (any TOML values).", nullable=True),
+    _F("linspace", "floats", None, "[start, stop, n] instead of values.", nullable=True),
+    _F("label", "str", None, "Column name in the sweep table (default: the field).", nullable=True),
+))
+SWEEP_ZIP = _Section("sweep.zip", "Fields that vary together (one product dimension).", (
+    _F("axes", "tables", None, "Axis tables of equal length."),
+    _F("label", "str", None, "Name of the group (default: the labels joined with \"+\").", nullable=True),
+))
+SWEEP_SECTIONS = (SWEEP_FILE, SWEEP_TABLE, SWEEP_AXIS, SWEEP_ZIP)
+TOP_KEYS = tuple(SWEEP_FILE.keys())
+SWEEP_KEYS = tuple(SWEEP_TABLE.keys())
+AXIS_KEYS = tuple(SWEEP_AXIS.keys())
+ZIP_KEYS = tuple(SWEEP_ZIP.keys())
 #: Top-level workflow-document keys an axis may never change.
 FROZEN_FIELDS = ("workflow",)
 
