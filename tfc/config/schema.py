@@ -8,8 +8,8 @@ The configuration reference in ``docs/configuration.md`` is generated from this 
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Sequence
 
 from ..units import split_key
 

@@ -34,34 +34,35 @@ from .two_dof import (AIR_CUTOFFS, MENISCUS_SHAPES, DiskExcitation, FlatDisk, On
 STEPS_PER_PERIOD = 20
 
 _T62 = "default: spec §11.6 Table 6.2"
+_GE0, _GT0 = {"min": 0.0}, {"min": 0.0, "min_exclusive": True}
+
+
+def _table_6_2(key: str) -> float:
+    """The display value of a Table 6.2 parameter (the SI dataclass default, shown rounded)."""
+    from ..units import from_si, split_key
+
+    name, unit = split_key(key)
+    base = OnoYamaneParameters()
+    v = getattr(base, name) if hasattr(base, name) else getattr(base.contact, name)
+    return float(f"{from_si(v, unit) if unit else v:.12g}")
 #: the [two_dof] keys (display units); the Ono–Yamane parameters keep their Table 6.2 values (SI) unless given
 TWO_DOF = Section("two_dof", "The Ono–Yamane 2-DOF contact-slider model (`workflow = \"two-dof\"`; spec §11, "
                   "docs/dynamics.md). Sub-table `[two_dof.disk]`.", (
-    F("b_mm", "float", 0.3, f"Half length of the slider's contact pad region ({_T62}).", min=0.0),
-    F("mass_mg", "float", 1.59, f"Slider mass ({_T62}).", min=0.0, min_exclusive=True),
-    F("inertia_kg_m2", "float", 2.19e-13, f"Pitch inertia ({_T62}).", min=0.0, min_exclusive=True),
-    F("d_h_mm", "float", -0.550, f"Head (transducer) position from the centre of mass ({_T62})."),
-    F("d_f_mm", "float", 0.250, f"Front air-bearing spring position ({_T62})."),
-    F("d_r_mm", "float", -0.525, f"Rear air-bearing spring position ({_T62})."),
-    F("k_N_m", "float", 4.9, f"Suspension stiffness ({_T62}).", min=0.0),
-    F("k_theta_Nm_rad", "float", 1.6e-4, f"Suspension pitch stiffness ({_T62}).", min=0.0),
-    F("zeta", "float", 0.002, f"Suspension damping ratio ({_T62}).", min=0.0),
-    F("zeta_theta", "float", 0.002, f"Suspension pitch damping ratio ({_T62}).", min=0.0),
-    F("k_f0_N_m", "float", 5.0e5, f"Front air-bearing stiffness at the reference FH ({_T62}).", min=0.0,
-      min_exclusive=True),
-    F("k_r0_N_m", "float", 1.3e6, f"Rear air-bearing stiffness ({_T62}).", min=0.0, min_exclusive=True),
-    F("zeta_f", "float", 0.01, f"Front air-bearing damping ratio ({_T62}).", min=0.0),
-    F("zeta_r", "float", 0.01, f"Rear air-bearing damping ratio ({_T62}).", min=0.0),
-    F("mu_f", "float", 1.0, f"Friction coefficient ({_T62}).", min=0.0),
-    F("no_fly_nm", "float", 0.3, f"No-fly spacing d1 of the air cut-off ({_T62}).", min=0.0, min_exclusive=True),
-    F("theta0_urad", "float", 90.0, f"Static pitch ({_T62})."),
-    F("fh0_nm", "float", 7.0, f"Static head FH ({_T62})."),
-    F("k_c_N_m", "float", None, f"Contact stiffness ({_T62}).", min=0.0, nullable=True),
-    F("f_c0_mN", "float", None, f"Contact force offset ({_T62}).", min=0.0, nullable=True),
-    F("f_m_mN", "float", None, f"Meniscus force ({_T62}).", min=0.0, nullable=True),
-    F("d_s_nm", "float", None, f"Touch-down FH of the meniscus band ({_T62}).", min=0.0, min_exclusive=True,
-      nullable=True),
-    F("d_e_nm", "float", None, f"Take-off FH (> d_s_nm) ({_T62}).", nullable=True),
+    *(F(key, "float", _table_6_2(key), f"{what} ({_T62}).", **bounds) for key, what, bounds in (
+        ("b_mm", "Friction moment arm ×2", _GE0), ("mass_mg", "Slider mass M", _GT0),
+        ("inertia_kg_m2", "Pitch inertia J", _GT0),
+        ("d_h_mm", "Position of the head (+ toward the leading edge)", {}),
+        ("d_f_mm", "Position of the front air-bearing spring", {}), ("d_r_mm", "... of the rear one", {}),
+        ("k_N_m", "Suspension stiffness k", _GE0), ("k_theta_Nm_rad", "Suspension pitch stiffness", _GE0),
+        ("zeta", "Damping ratio ζ", _GE0), ("zeta_theta", "Pitch damping ratio", _GE0),
+        ("k_f0_N_m", "Static front air-bearing stiffness", _GT0),
+        ("k_r0_N_m", "Static rear air-bearing stiffness", _GT0),
+        ("zeta_f", "Front air-bearing damping ratio", _GE0), ("zeta_r", "Rear air-bearing damping ratio", _GE0),
+        ("mu_f", "Friction coefficient", _GE0), ("no_fly_nm", "No-fly FH d1 of the air cut-off", _GT0),
+        ("theta0_urad", "Static pitch", {}), ("fh0_nm", "Static FH at the pad", {}),
+        ("k_c_N_m", "Bulk contact stiffness", _GE0), ("f_c0_mN", "Initial real contact force", _GE0),
+        ("f_m_mN", "Maximum meniscus force (attractive)", _GE0), ("d_s_nm", "Touch-down FH d_s", _GT0),
+        ("d_e_nm", "Take-off FH d_e (> d_s)", {}))),
     F("meniscus_shape", "choice", "constant", "Meniscus force on the band (d_s, d_e).", choices=MENISCUS_SHAPES),
     F("air_cutoff", "choice", "no-fly", "Air-bearing cut-off: at no_fly_nm or at touch-down.", choices=AIR_CUTOFFS),
     F("initial_fh_nm", "float", 250.0, "Initial excitation: head FH."),
@@ -87,7 +88,7 @@ TWO_DOF = Section("two_dof", "The Ono–Yamane 2-DOF contact-slider model (`work
 RANGE_KEYS = {"equilibrium_fh_range_nm": 1e-9, "equilibrium_pitch_range_urad": 1e-6}
 #: keys of the Ono–Yamane parameters and of its contact model
 _CONTACT = ("k_c_N_m", "f_c0_mN", "f_m_mN", "d_s_nm", "d_e_nm")
-_PARAMS = tuple(f.key for f in TWO_DOF.fields[:18])
+_PARAMS = tuple(f.key for f in TWO_DOF.fields[:18])   # (the 18 OnoYamaneParameters keys come first)
 DISK_KINDS = ("flat", "waviness", "synthetic", "track")
 DISK = Section("two_dof.disk", "Disk surface under the slider (spec §9.6, §10): flat, sinusoidal waviness, "
                "a synthetic random track or a measured one; also `[dynamics.disk]` (there `track_mode` adds "
