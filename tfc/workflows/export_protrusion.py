@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config.loader import validate_table
-from ..config.schema import Field as F, Section
+from ..config.schema import ON_FAILURE, Field as F, Section
 from ..coupling.continuation import PowerPath, PowerUnreachableError
 from ..coupling.loop import CoupledTFC
 from ..progress import progress
@@ -38,6 +38,7 @@ log = logging.getLogger(__name__)
 
 PROTOCOL = Section("export_protrusion", "Protrusion export protocol.", (
     F("powers_mW", "floats", [20.0, 40.0], "Heater powers to export.", min=0.0, max=2000.0),
+    ON_FAILURE,
 ))
 
 
@@ -76,6 +77,8 @@ def run_export_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None)
                     try:
                         pt = path.solve(P)
                     except PowerUnreachableError as exc:
+                        if proto.on_failure == "error":   # (the powers written so far stay in the record)
+                            raise
                         log.warning("P = %.4g mW: not exported: %s", P * 1e3, exc)
                         failed.append({"power_mW": P * 1e3, "reason": exc.reason, "message": str(exc)})
                         bar.step(f"{P * 1e3:g} mW: no flying equilibrium")
