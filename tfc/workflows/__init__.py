@@ -9,7 +9,7 @@ a :class:`WorkflowResult`::
     from tfc.workflows import run_workflow
     run_workflow({"workflow": "static", "case": "builtin:femto-tfc", "static": {"grid_nx": 33, "grid_ny": 33}})
 
-The built-in kinds (:data:`tfc.workflows.builtin.WORKFLOW_MODULES`) are registered on the first
+The built-in kinds (:data:`tfc.workflows.builtin.BUILTIN_WORKFLOWS`) are declared on the first
 look-up of :data:`WORKFLOWS`, so nothing needs importing first.
 
 Adding a workflow
@@ -24,12 +24,14 @@ Adding a workflow
    the kind in :mod:`tfc.workflows.validate` (``_PROTOCOL_SECTIONS``; ``_CASE_KINDS`` /
    ``_BODY_KINDS`` when it runs on a case / solves the FE body), so ``tfc check`` validates it
    without computing anything.
-3. Add the module to :data:`tfc.workflows.builtin.WORKFLOW_MODULES`.
+3. Declare the kind in :data:`tfc.workflows.builtin.BUILTIN_WORKFLOWS` (``"module:runner"``, summary,
+   citation), so it is listed without importing its module.
 4. A command line, if any, is ``tfc/commands/<kind>.py``: it only parses arguments into the
    document and prints the result (:func:`tfc.commands._workflow.run_workflow_command` does both for
    ``tfc <kind> WF.toml [--set ...]``); nothing but the CLI imports ``tfc.commands``
    (``tests/foundation/test_layering.py``).
 """
 from .base import WORKFLOWS, WorkflowResult, apply_overrides, load_workflow, run_workflow
+from . import builtin  # noqa: F401,E402  (declares the built-in kinds; their modules load when run)
 
 __all__ = ["WORKFLOWS", "WorkflowResult", "apply_overrides", "load_workflow", "run_workflow"]

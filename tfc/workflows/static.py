@@ -90,7 +90,7 @@ def run_static_workflow(doc: Mapping[str, Any], *, base_dir: Path = Path("."), o
         with rec.stage("solve"):
             ab, result = solve_static(pb)
         with rec.stage("write"):
-            write_record(rec, result, vtu=case.outputs.vtu, png=case.outputs.png)
+            write_record(rec, result, vtu=case.outputs.vtu, png=case.outputs.png, csv=case.outputs.csv)
         scan = None
         if h_roots is not None:
             with rec.stage("roots"):
