@@ -187,8 +187,8 @@ def dynamics_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
     from .airbearing.conditions import Attitude
     from .airbearing.setup import make_grid
     from .config import load_case
-    from .dynamics.run_config import build_interface, parse_dynamics_table
-    from .dynamics.config import build_track
+    from .config.dynamics import build_interface, parse_dynamics_table
+    from .config.two_dof import build_track
     from .dynamics.coupled import CoupledSlider, dynamic_suspension
     from .dynamics.newmark import NewmarkParameters
     from .dynamics.slider_eom import RigidSlider

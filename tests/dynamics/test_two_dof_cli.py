@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from tfc.commands import two_dof as cmd
-from tfc.dynamics.config import build_disk, parse_two_dof_table
+from tfc.config.two_dof import build_disk, parse_two_dof_table
 from tfc.dynamics.two_dof import OnoYamaneParameters, TrackExcitation
 from tfc.dynamics.tracks import synthetic_track, track_height_at
 from tfc.errors import ConfigError

@@ -10,7 +10,7 @@ import pytest
 
 from tfc import assembly
 from tfc.commands import dynamics as cmd
-from tfc.dynamics.run_config import parse_dynamics_table
+from tfc.config.dynamics import parse_dynamics_table
 from tfc.errors import ConfigError
 from tfc.workflows import WORKFLOWS
 
@@ -141,7 +141,7 @@ def test_interface_from_the_case_acts_on_static_reference_and_dynamics(tmp_path)
 def test_dynamics_interface_defaults_to_the_case_and_overrides_it_with_its_keys():
     """No [dynamics.interface]: the case's interface; a key of it (same name) overrides it for the dynamics."""
     from tfc.config import load_case
-    from tfc.dynamics.run_config import build_interface
+    from tfc.config.dynamics import build_interface
 
     case = load_case("builtin:femto-tfc", {"interface.contact_model": "gw", "interface.adhesion_model":
                                            "intermolecular", "interface.friction_coefficient": 0.25})
@@ -183,7 +183,7 @@ def test_dynamics_interface_poisson_ratio_is_bounded_as_in_the_case(key):
 
 def test_table_interface_keeps_its_numbers():
     """``source = "table"`` with the new key names builds the same interface as before (defaults)."""
-    from tfc.dynamics.run_config import build_interface
+    from tfc.config.dynamics import build_interface
 
     spec = parse_dynamics_table({"interface": {"source": "table"}}).interface
     # (the factors as the table parser always applied them: display value × factor)

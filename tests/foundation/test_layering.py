@@ -52,7 +52,10 @@ def _within(module: str, package: str) -> bool:
 
 #: known breaches, each with the work that removes it
 PENDING = {("tfc.io.report", "tfc.workflows.base"): "the run report's citations read the workflow registry "
-           "(issue #14 item 6 moves the citations into the run record)"}
+           "(issue #14 item 6 moves the citations into the run record)",
+           ("tfc.workflows.dynamic_touchdown", "tfc.sweep"): "the dynamic touch-down runs its powers through the "
+           "sweep engines (serial, pool, Dask); the engines, which know no workflow at import, are to move below "
+           "the workflows"}
 
 
 def _layer(module: str) -> int | None:

@@ -17,10 +17,10 @@ OTHER_TABLES: tuple[tuple[str, tuple[str, ...]], ...] = (
         "tfc.workflows.export_protrusion:PROTOCOL", "tfc.workflows.ambient_sweep:PROTOCOL",
         "tfc.workflows.fit_body:PROTOCOL")),
     ("Dynamics (`workflow = \"dynamics\"`)", (
-        "tfc.dynamics.run_config:DYNAMICS", "tfc.dynamics.run_config:SUSPENSION", "tfc.dynamics.run_config:BODY",
-        "tfc.dynamics.run_config:DYNAMICS_INTERFACE", "tfc.dynamics.run_config:PROTRUSION")),
+        "tfc.config.dynamics:DYNAMICS", "tfc.config.dynamics:SUSPENSION", "tfc.config.dynamics:BODY",
+        "tfc.config.dynamics:DYNAMICS_INTERFACE", "tfc.config.dynamics:PROTRUSION")),
     ("Two-DOF model (`workflow = \"two-dof\"`; its disk table is also `[dynamics.disk]`)", (
-        "tfc.dynamics.config:TWO_DOF", "tfc.dynamics.config:DISK")),
+        "tfc.config.two_dof:TWO_DOF", "tfc.config.two_dof:DISK")),
     ("Sweep files", ("tfc.sweep.spec:SWEEP_FILE", "tfc.sweep.spec:SWEEP_TABLE", "tfc.sweep.spec:SWEEP_AXIS",
                      "tfc.sweep.spec:SWEEP_ZIP")),
 )
@@ -64,7 +64,7 @@ def _table(sec: Section, si_prefix: str | None) -> list[str]:
 def render() -> str:
     out = ["# Configuration reference", "",
            "Generated from the declarations (`tfc/config/schema.py`, each workflow's `PROTOCOL`, "
-           "`tfc/dynamics/run_config.py`, `tfc/dynamics/config.py`, `tfc/sweep/spec.py`) by "
+           "`tfc/config/dynamics.py`, `tfc/config/two_dof.py`, `tfc/sweep/spec.py`) by "
            "`python -m tfc.config.docs`; do not edit by hand.",
            "",
            "A case is a TOML file (or `builtin:NAME`, see `tfc list`). Every key carries its display unit",

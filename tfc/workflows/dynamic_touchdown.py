@@ -141,8 +141,8 @@ def plan(doc: Mapping[str, Any], base_dir: str | Path = ".") -> Plan:
     dynamics table, the track file, the interface) and return its :class:`Plan`; raises one
     :class:`~tfc.errors.ConfigError` with every problem. Nothing is solved."""
     from ..assembly import operating_conditions
-    from ..dynamics.config import build_track
-    from ..dynamics.run_config import parse_dynamics_table
+    from ..config.two_dof import build_track
+    from ..config.dynamics import parse_dynamics_table
     from .cases import workflow_case
 
     base_dir = Path(base_dir)

@@ -22,7 +22,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..dynamics.run_config import parse_dynamics_table
+from ..config.dynamics import parse_dynamics_table
 from ..dynamics.spectra import series_statistics, welch_spectrum
 from ..assembly import dynamics_run
 from ..errors import ConfigError, Problem

@@ -18,7 +18,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..dynamics.config import build_disk, build_track, parse_two_dof_table
+from ..config.two_dof import build_disk, build_track, parse_two_dof_table
 from ..dynamics.spectra import welch_spectrum
 from ..dynamics.two_dof import OnoYamaneModel
 from .base import WORKFLOWS, WorkflowResult

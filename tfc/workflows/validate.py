@@ -56,7 +56,7 @@ def validate_protocol(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dic
 
         return validate_protocol_table(doc, base_dir)
     if kind == "two-dof":
-        from ..dynamics.config import parse_two_dof_table
+        from ..config.two_dof import parse_two_dof_table
 
         return parse_two_dof_table(table, Path(base_dir)).resolved
     return {}
@@ -95,7 +95,7 @@ def validate_workflow(doc: Mapping[str, Any], base_dir: str | Path = ".") -> dic
     if kind == "dynamics":
         if case is not None:
             from ..assembly import operating_conditions
-            from ..dynamics.run_config import parse_dynamics_table
+            from ..config.dynamics import parse_dynamics_table
 
             setup = _collect(problems, lambda: parse_dynamics_table(
                 doc.get("dynamics", {}), base_dir, disk_speed=operating_conditions(case).speed))

@@ -54,10 +54,10 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping, Optional
 
-from ..config.loader import check_given, validate_given, validate_table
-from ..config.schema import INTERFACE, Field as F, Section
+from .loader import check_given, validate_given, validate_table
+from .schema import INTERFACE, Field as F, Section
 from ..errors import ConfigError, Problem
-from .slider_eom import ALTIC_DENSITY
+from ..dynamics.slider_eom import ALTIC_DENSITY
 
 _PER_STEP = "per-step coupling correction tolerance"
 
@@ -243,7 +243,7 @@ def parse_dynamics_table(table: Mapping[str, Any], base_dir: str | Path = ".", *
 
 
 def _parse_suspension(t: Any, problems: list[Problem]) -> tuple[dict, dict]:
-    from .slider_eom import Suspension
+    from ..dynamics.slider_eom import Suspension
 
     base = Suspension.table_5_1()
     names = [f.name for f in SUSPENSION.fields]
@@ -304,7 +304,7 @@ def build_interface(spec: Optional[dict], case_interface: Any = None):
     from ..adhesion.intermolecular import IntermolecularAdhesion
     from ..adhesion.net import NoAdhesion
     from ..contact.roughness import equivalent_surface, hertz_modulus, moments_from_summary
-    from .interface import InterfaceModel
+    from ..dynamics.interface import InterfaceModel
 
     E = hertz_modulus(spec["E_slider"], spec["nu_slider"], spec["E_disk"], spec["nu_disk"])
     surface = None
@@ -320,7 +320,7 @@ def build_interface(spec: Optional[dict], case_interface: Any = None):
 
 
 def _interface_from_case(spec: dict, ip: Any):
-    from .interface import InterfaceModel
+    from ..dynamics.interface import InterfaceModel
 
     if ip is None:
         raise ConfigError([Problem("dynamics.interface.source", "'case' needs a case with an [interface] "
@@ -394,8 +394,8 @@ def _parse_protrusion(t: Any, base_dir: Path, problems: list[Problem]) -> tuple[
 
 
 def _parse_disk(t: Any, base_dir: Path, disk_speed: float, problems: list[Problem]) -> tuple[dict, dict]:
-    """The [two_dof.disk] grammar (tfc.dynamics.config) under ``dynamics.disk``, plus track_mode 'flat'."""
-    from .config import _parse_disk as parse_two_dof_disk
+    """The [two_dof.disk] grammar (tfc.config.two_dof) under ``dynamics.disk``, plus track_mode 'flat'."""
+    from .two_dof import _parse_disk as parse_two_dof_disk
 
     if not isinstance(t, Mapping):
         problems.append(Problem("dynamics.disk", "must be a table", t))

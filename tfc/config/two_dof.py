@@ -22,11 +22,11 @@ from typing import Any, Mapping, Optional
 
 import numpy as np
 
-from ..config.loader import check_given, validate_given
-from ..config.schema import Field as F, Section
+from .loader import check_given, validate_given
+from .schema import Field as F, Section
 from ..errors import ConfigError, Problem
 from ..registry import did_you_mean
-from .two_dof import (AIR_CUTOFFS, MENISCUS_SHAPES, DiskExcitation, FlatDisk, OnoYamaneParameters,
+from ..dynamics.two_dof import (AIR_CUTOFFS, MENISCUS_SHAPES, DiskExcitation, FlatDisk, OnoYamaneParameters,
                       TrackExcitation, Waviness)
 
 # time steps per period of the fastest linearised mode that a run must take (accuracy, not only
@@ -345,7 +345,7 @@ def _disk_kind(d: Mapping[str, Any], base_dir: Path, problems: list[Problem]) ->
 def build_track(disk: Mapping[str, Any]):
     """The (possibly burnished) :class:`~tfc.dynamics.tracks.TrackProfile` of a track disk spec,
     or ``None`` for a flat/waviness disk. Reads ``track_csv`` when given."""
-    from .tracks import burnish_lowpass, burnish_running_line, load_track_csv, synthetic_track
+    from ..dynamics.tracks import burnish_lowpass, burnish_running_line, load_track_csv, synthetic_track
 
     kind = disk["kind"]
     if kind not in ("synthetic", "track"):
