@@ -12,7 +12,7 @@ coupled verification). ``--write-data`` also rewrites ``tfc/builtin/bodies/femto
 (the preset's defaults and the fit record). The run record (fitted_body.toml, fit.json,
 fit_maps.png, fit_profiles.png, verify_*.png) goes to ``--out`` (default ./results).
 
-    python benchmarks/fit_body.py [--grid 129] [--stages 0.5:30,1.0:14] [--write-data] [--start K=V,...]
+    python benchmarks/fit_body.py [--grid 129] [--stages 0.5:30,1.0:12] [--write-data] [--start K=V,...]
 
 Wall times depend on the machine load (the development machine is shared).
 """
@@ -38,16 +38,20 @@ FIXED = {
     "writer_length_um": 24.0,
     "trailing_margin_um": 1.0,
     "mesh_max_aspect": 20000.0,
+    "metal_structures": True,       # NiFe shield and pole around the transducer, Cu coil behind the block
+    "shield_thickness_um": 2.0,     # reader shields (S1 + S2) 2 µm, write pole 1 µm: the ANSYS dome's
+    "pole_thickness_um": 1.0,       # peak 1.7 µm on the leading side of the transducer (docs/fem.md)
 }
-#: Free parameters: [lower, upper, start] in display units. The starts are the best point of an
-#: exploratory 5-parameter fit from (27.5, 30, 30, 12, 11.6) µm (14 evaluations, RMS 1.5 %).
+#: Free parameters: [lower, upper, start] in display units. The starts are the fit of the body
+#: without its metal structures (itself started from an exploratory fit; docs/fem.md).
 FREE = {
-    "overcoat_thickness_um": [26.0, 45.0, 27.24],
-    "writer_width_um": [10.0, 60.0, 32.05],
-    "writer_height_um": [5.0, 60.0, 15.82],
-    "heater_width_um": [8.0, 40.0, 13.0],
-    "heater_height_um": [2.0, 40.0, 10.99],
+    "overcoat_thickness_um": [26.0, 45.0, 26.55],
+    "writer_width_um": [10.0, 60.0, 33.95],
+    "writer_height_um": [5.0, 60.0, 14.72],
+    "heater_width_um": [8.0, 40.0, 18.93],
+    "heater_height_um": [2.0, 40.0, 10.35],
 }
+STAGES = "0.5:30,1.0:12"
 
 
 def emit(name, value, unit, **extra):
@@ -57,7 +61,7 @@ def emit(name, value, unit, **extra):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--grid", type=int, default=129, help="air-bearing grid (nodes per side, graded)")
-    ap.add_argument("--stages", default="0.5:30,1.0:14",
+    ap.add_argument("--stages", default=STAGES,
                     help="fit stages RESOLUTION:MAX_EVALUATIONS, each from the previous result (default: "
                          "a fast fit at mesh resolution 0.5, then a short one at the default 1.0)")
     ap.add_argument("--out", default=None)
@@ -141,7 +145,8 @@ def write_data(fit: dict, run_dir: Path, a, stages: list, starts: list) -> None:
                 "power_mW": 70, "air_bearing_grid": f"{a.grid}x{a.grid} graded",
                 "mesh_resolution": stages[-1][0],
                 "script": "python benchmarks/fit_body.py --write-data"
-                          + (f" --stages {a.stages}" if a.stages != "0.5:30,1.0:14" else ""),
+                          + (f" --stages {a.stages}" if a.stages != STAGES else "")
+                          + (f" --start {a.start}" if a.start else ""),
                 "free": {k: v[:2] for k, v in FREE.items()},
                 "stages": [{"mesh_resolution": r, "max_evaluations": n, "start": st}
                            for (r, n), st in zip(stages, starts)],

@@ -180,7 +180,7 @@ def test_outputs_and_summary(femto):
     assert m.point_data["temperature_K"].shape == (femto.bm.mesh.nvertices,)
     assert m.point_data["displacement_m"].shape == (femto.bm.mesh.nvertices, 3)
     names = sol.material_names
-    assert set(names) == {"altic", "alumina_film", "rw_effective", "heater"}
+    assert set(names) == {"altic", "alumina_film", "rw_effective", "nife", "copper", "heater"}
     assert np.array_equal(np.asarray(names)[m.cell_data["material_id"][0]],
                           np.asarray(femto.bm.region_materials)[femto.bm.region_id])
     q = femto.heat_flux_on(grid, sol, AbsLoad(htc=1e5))
