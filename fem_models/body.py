@@ -17,6 +17,11 @@ overlap; the first region must be the full body. The standard layout (spec §13)
   transducer along x — inside the transducer stack, where the built-in bodies put it so that the
   protrusion dome peaks at the transducer (docs/fem.md, "Built-in bodies").
 
+With ``metal_structures`` (every built-in effective body and ``femto-cml``) the block carries
+its metal: a NiFe ``shield`` and a NiFe ``pole`` either side of a ``pole_gap`` centred on the
+transducer and a Cu ``coil`` layer behind the block — the thermal pole-tip protrusion under an
+ambient change (:func:`_metal_structures`).
+
 The detailed variant (``detailed=True``) replaces the effective block by the metal structures of
 a perpendicular head: NiFe shields, return pole and main pole, a Cu coil in photoresist
 insulation, with the read gap and the reader–writer separation left as alumina.
@@ -573,8 +578,9 @@ def _calibrated(name: str, L: float, W: float, T: float) -> Callable[..., BodyMo
 
 BODY_MODELS.add("femto-cml", _calibrated("femto-cml", 0.8435e-3, 0.70e-3, 0.23e-3),
                 summary="CML flying-td femto slider (0.8435x0.70x0.23 mm): AlTiC, alumina overcoat, "
-                        "effective writer block (NiFe shield and pole, Cu coil) and heater fitted to the public ANSYS protrusion at "
-                        "70 mW (tfc/builtin/bodies/femto-cml.toml); the body of CML-imported cases",
+                        "effective writer block (NiFe shield and pole, Cu coil) and heater fitted to the "
+                        "public ANSYS protrusion at 70 mW (tfc/builtin/bodies/femto-cml.toml); the body of "
+                        "CML-imported cases",
                 citation="issue 12 calibration (benchmarks/fit_body.py), spec §13 materials")
 
 
