@@ -86,3 +86,26 @@ def test_builtin_heater_sits_in_the_transducer_stack(body_name):
     assert x0 < h.lo[0] and h.hi[0] < x1
     assert abs(0.5 * (h.lo[0] + h.hi[0]) - xt) <= 0.5e-6 and np.isclose(0.5 * (h.lo[1] + h.hi[1]), yt)
     assert h.lo[2] >= 3e-6  # a few µm behind the ABS
+
+
+@pytest.mark.parametrize("name, power_mW", [("femto-tfc", 60.0), ("femto-mtp", 80.0)])
+def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power_mW):
+    """One coupled equilibrium near touch-down (33² air bearing, mesh resolution 0.4, reached by
+    power continuation): the flying protrusion efficiency in 0.1–0.3 nm/mW (published 0.1–0.2,
+    the ANSYS example 0.166; the FE body at sub-nanometre spacing runs slightly above) and the
+    heater's rise in 0.5–3 K/mW (docs/fem.md, "Published ranges": an assumption, no published
+    K/mW found). Measured: 0.232 / 0.243 nm/mW, 1.35 / 1.62 K/mW."""
+    from tfc.coupling.continuation import PowerPath
+
+    case = load_case(f"builtin:{name}", {"solver.grid_nx": 33, "solver.grid_ny": 33,
+                                         "body.overrides": {"mesh_resolution": 0.4}})
+    model = CoupledTFC(case)
+    pt = PowerPath(model).solve(power_mW * 1e-3)
+    assert pt.transducer_fh < 2e-9  # near touch-down
+    eff = float(pt.protrusion.max()) * 1e9 / power_mW
+    assert 0.1 <= eff <= 0.3, eff
+    sol = pt.body
+    bm = sol.body_mesh
+    heater = np.unique(bm.mesh.t[:, bm.region_id == bm.region_names.index(model.body.body.heater)])
+    rise_K_per_mW = float(sol.temperature[heater].max() - sol.ambient_temperature) / power_mW
+    assert 0.5 <= rise_K_per_mW <= 3.0, rise_K_per_mW
