@@ -99,7 +99,7 @@ def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power
 
     case = load_case(f"builtin:{name}", {"solver.grid_nx": 33, "solver.grid_ny": 33,
                                          "body.overrides": {"mesh_resolution": 0.4}})
-    model = CoupledTFC(case)
+    model = coupled_loop(case)
     pt = PowerPath(model).solve(power_mW * 1e-3)
     assert pt.transducer_fh < 2e-9  # near touch-down
     eff = float(pt.protrusion.max()) * 1e9 / power_mW

@@ -142,7 +142,7 @@ def _doc(**protocol):
     ({"sim_time_ms": 0.001, "settle_time_ms": 0.01}, "dynamic_touchdown.sim_time_ms", "settling"),
     ({"dynamics.duration_us": 50.0}, "dynamic_touchdown.dynamics.duration_us", "set by the workflow"),
     ({"dynamics.interface.enabled": False}, "dynamic_touchdown.dynamics.interface.enabled", "contact"),
-    ({"dynamics.grid_nx": 4}, "dynamic_touchdown.dynamics.grid_nx", "[9, 1025]"),
+    ({"dynamics.grid_nx": 4}, "dynamic_touchdown.dynamics.grid_nx", "allowed: >= 9 and <= 1025"),
     ({"sim_time_us": 1.0}, "dynamic_touchdown.sim_time_us", "sim_time_ms"),
 ])
 def test_bad_input_errors_before_any_run(tmp_path, protocol, path, words):

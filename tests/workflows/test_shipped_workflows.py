@@ -32,6 +32,9 @@ ELSEWHERE = {
     "touchdown_femto.toml": ("tests.workflows.test_coupled_outputs", "touchdown_run"),
     "dynamics_thermal_protrusion_contact.toml": ("tests.dynamics_coupled.test_dynamics_workflow",
                                                  "test_thermal_protrusion_example_touches"),
+    "dynamic_touchdown_femto.toml": ("tests.workflows.test_dynamic_touchdown",
+                                     "test_shipped_workflow_runs_and_reports_both_touchdown_powers"),
+    "heater_response_femto.toml": ("tests.workflows.test_heater_response", "test_shipped_heater_response_runs"),
 }
 
 
