@@ -97,6 +97,32 @@ def test_only_the_cli_imports_the_commands():
     assert not bad, "\n".join(bad)
 
 
+def _exists(module: str) -> bool:
+    path = ROOT.joinpath(*module.split("."))
+    return path.with_suffix(".py").is_file() or (path / "__init__.py").is_file()
+
+
+def test_every_internal_import_names_a_module_that_exists():
+    """A relative import left behind by a moved module fails here, not at run time in one branch."""
+    bad = []
+    for m, is_pkg, f in MODULES:
+        package = m if is_pkg else m.rpartition(".")[0]
+        for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                    target = ".".join(base + ([node.module] if node.module else []))
+                else:
+                    target = node.module or ""
+            elif isinstance(node, ast.Import):
+                target = node.names[0].name
+            else:
+                continue
+            if target.split(".")[0] in ("tfc", "fem_models") and not _exists(target):
+                bad.append(f"{m}:{node.lineno} imports {target}")
+    assert not bad, "\n".join(bad)
+
+
 def test_the_check_sees_a_violation(tmp_path):
     """The import reader resolves relative imports (the rule could otherwise pass by reading none)."""
     f = tmp_path / "m.py"

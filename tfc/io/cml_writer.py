@@ -110,7 +110,7 @@ def rail_dat_text(geom: SliderGeometry, notes: list[str] | None = None) -> str:
     pois = list(geom.points_of_interest)
     names = [p.name for p in pois]
     if not pois:
-        from .slider import PointOfInterest
+        from ..geometry.slider import PointOfInterest
 
         pois = [PointOfInterest("trailing-edge centre", geom.length, 0.5 * geom.width)]
         notes.append("the slider has no points of interest; the trailing-edge centre is written as one")
