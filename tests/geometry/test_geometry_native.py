@@ -10,7 +10,8 @@ import tomli_w
 from tfc.toml_io import parse_toml
 from tfc.errors import ConfigError
 from tfc.geometry.builtin_sliders import BUILTIN_SLIDERS, builtin_slider
-from tfc.geometry.slider import SliderGeometry, slider_from_config
+from tfc.geometry.slider import SliderGeometry
+from tfc.geometry.slider_config import slider_from_config
 
 
 def good() -> dict:
