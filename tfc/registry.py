@@ -33,17 +33,9 @@ class Entry:
 class Registry:
     """Name -> implementation, with validation that suggests close names."""
 
-    def __init__(self, kind: str, loader: Callable[[], None] | None = None):
+    def __init__(self, kind: str):
         self.kind = kind
         self._entries: dict[str, Entry] = {}
-        # imports the modules that register the built-in entries, on the first look-up (so the
-        # registry is complete wherever it is read, and importing it stays cheap)
-        self._loader = loader
-
-    def _load(self) -> None:
-        if self._loader is not None:
-            loader, self._loader = self._loader, None
-            loader()
 
     def register(self, name: str, *, summary: str = "", citation: str = "",
                  options: dict | None = None) -> Callable[[Any], Any]:
@@ -59,20 +51,16 @@ class Registry:
         self._entries[name] = Entry(name, obj, summary, citation, dict(options or {}))
 
     def names(self) -> list[str]:
-        self._load()
         return list(self._entries)
 
     def entries(self) -> Iterator[Entry]:
-        self._load()
         return iter(self._entries.values())
 
     def __contains__(self, name: str) -> bool:
-        self._load()
         return name in self._entries
 
     def check(self, name: Any, path: str) -> Problem | None:
         """A :class:`Problem` if ``name`` is not a registered choice, else ``None``."""
-        self._load()
         if isinstance(name, str) and name in self._entries:
             return None
         return Problem(path, f"unknown {self.kind} {name!r}{did_you_mean(name, self.names())}; "

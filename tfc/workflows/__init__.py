@@ -9,8 +9,8 @@ a :class:`WorkflowResult`::
     from tfc.workflows import run_workflow
     run_workflow({"workflow": "static", "case": "builtin:femto-tfc", "static": {"grid_nx": 33, "grid_ny": 33}})
 
-The built-in kinds (:data:`tfc.workflows.builtin.WORKFLOW_MODULES`) are registered on the first
-look-up of :data:`WORKFLOWS`, so nothing needs importing first.
+The built-in kinds (:data:`tfc.workflows.builtin.WORKFLOW_MODULES`) are registered when
+:mod:`tfc.workflows` is imported, so nothing else needs importing first.
 
 Adding a workflow
 -----------------
@@ -31,5 +31,6 @@ Adding a workflow
    (``tests/foundation/test_layering.py``).
 """
 from .base import WORKFLOWS, WorkflowResult, apply_overrides, load_workflow, run_workflow
+from . import builtin  # noqa: F401,E402  (registers the built-in kinds)
 
 __all__ = ["WORKFLOWS", "WorkflowResult", "apply_overrides", "load_workflow", "run_workflow"]

@@ -9,7 +9,6 @@ protocol settings (powers, models, ...). Every workflow kind registers a runner 
 from __future__ import annotations
 
 import copy
-import importlib
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,15 +21,9 @@ from ..threads import blas_limited
 
 log = logging.getLogger(__name__)
 
-
-
-def _register_builtin_workflows() -> None:
-    importlib.import_module("tfc.workflows.builtin")
-
-
-#: every workflow kind: name -> runner ``(doc, *, base_dir, out_root) -> WorkflowResult``; the
-#: built-in kinds are registered on the first look-up (:mod:`tfc.workflows.builtin`)
-WORKFLOWS = Registry("workflow", loader=_register_builtin_workflows)
+#: every workflow kind: name -> runner ``(doc, *, base_dir, out_root) -> WorkflowResult`` (the
+#: built-in kinds: :mod:`tfc.workflows.builtin`, imported by :mod:`tfc.workflows`)
+WORKFLOWS = Registry("workflow")
 
 
 @dataclass

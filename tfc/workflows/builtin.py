@@ -1,8 +1,8 @@
 """The modules of the built-in workflows; importing this module registers every one of them.
 
-:data:`tfc.workflows.WORKFLOWS` imports it on its first look-up, so ``run_workflow``, ``tfc
-check``, ``tfc list`` and the sweeps see every kind without importing anything first. A new
-workflow adds its module to :data:`WORKFLOW_MODULES` (see :mod:`tfc.workflows`).
+:mod:`tfc.workflows` imports it, so ``run_workflow``, ``tfc check``, ``tfc list`` and the sweeps
+see every kind without importing anything first. A new workflow adds its module to
+:data:`WORKFLOW_MODULES` (see :mod:`tfc.workflows`).
 """
 from __future__ import annotations
 
