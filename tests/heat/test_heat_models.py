@@ -371,7 +371,7 @@ def test_option_errors(d, path):
 
 
 def test_zhou_keys_for_other_models_warn(caplog):
-    with caplog.at_level(logging.WARNING, logger="tfc.heat.models"):
+    with caplog.at_level(logging.WARNING, logger="tfc.heat.options"):
         o = HeatOptions.from_dict({"model": "chen", "zhou_xi": 0.8})
     assert o.model == "chen" and "zhou_xi" in caplog.text
 
