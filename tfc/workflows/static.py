@@ -34,8 +34,8 @@ PROTOCOL = Section("static", "Static flying attitude (spec §6.6): changes of th
       choices="tfc.airbearing.flow_factors:SLIP_MODELS", nullable=True),
     F("face_model", "choice", None, "Rail edges inside cells: sub-cell series/parallel faces or one mean gap.",
       choices=("series", "average"), nullable=True),
-    F("shear_moment", "bool", False, "Include the moment of the ABS shear about the pivot on the back face "
-      "in the pitch/roll balance (as CML Air does)."),
+    F("shear_moment", "bool", None, "Include the moment of the ABS shear about the pivot on the back face "
+      "in the pitch/roll balance, as CML Air does (default: the solver's own choice).", nullable=True),
     F("roots_nm", "floats", None, "Also find every static root with h_TEC in [LO, HI] (two values).",
       min=0.0, min_exclusive=True, nullable=True),
     F("roots_points", "int", 11, "Spacings of the root scan over roots_nm.", min=2),
@@ -67,8 +67,8 @@ def static_setup(doc: Mapping[str, Any], base_dir: Path):
         changes["nx"] = disp["grid_nx"]
     if disp["grid_ny"] is not None:
         changes["ny"] = disp["grid_ny"]
-    if disp["shear_moment"]:
-        changes["shear_moment"] = True
+    if disp["shear_moment"] is not None:
+        changes["shear_moment"] = disp["shear_moment"]
     pb = dataclasses.replace(pb, **changes)
     check_grid_memory(pb.nx, pb.ny, "static.grid_nx/grid_ny" if "nx" in changes or "ny" in changes
                       else "solver.grid_nx/grid_ny")  # before the record
