@@ -163,6 +163,25 @@ def load_protrusion_npz(path: str | Path, grid) -> tuple[np.ndarray, dict]:
     return out, info
 
 
+def _protrusion_series(spec: Mapping[str, Any], grid, duration: float):
+    """The ``[dynamics.protrusion] source = "series"`` input: the heater-response series on the
+    dynamics grid, shifted by ``time_offset_us``, and its summary (the protrusion peak at the run's
+    start and end)."""
+    from .dynamics.protrusion_series import ProtrusionSeries
+
+    series = ProtrusionSeries.from_npz(spec["npz_file"], grid, spec["time_offset"])
+    info = {"npz_file": spec["npz_file"], "time_offset_us": spec["time_offset"] * 1e6,
+            "series_times": int(series.time.size),
+            "series_span_us": [float(series.time[0]) * 1e6, float(series.time[-1]) * 1e6],
+            "peak_protrusion_start_nm": float(series.at(0.0).max()) * 1e9,
+            "peak_protrusion_end_nm": float(series.at(duration).max()) * 1e9}
+    if series.time[-1] > duration:
+        log.warning("the run ends at %.4g us, before the protrusion series (to %.4g us of the run): the "
+                    "protrusion peak reaches %.3g nm of the series' final %.3g nm", duration * 1e6,
+                    series.time[-1] * 1e6, info["peak_protrusion_end_nm"], float(series.fields[-1].max()) * 1e9)
+    return series, info
+
+
 def _static_solver(pb, grid, slip):
     """Static solver of the reference attitude: contact-aware with the case's interface when it has
     contact or adhesion (the same one the coupled TFC loop uses), else the plain air bearing."""
@@ -180,6 +199,8 @@ def dynamics_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
 
     The protrusion of ``[dynamics.protrusion]`` (none, an NPZ of ``tfc export-protrusion``, or a
     heater power through the coupled loop, :func:`coupled_loop`) is frozen on the ABS (spec §8.3);
+    a ``series`` (the ``protrusion_series.npz`` of a heater-response run) varies in time
+    (:class:`tfc.dynamics.protrusion_series.ProtrusionSeries`), its field at t = 0 that of the reference;
     the static flying attitude with it on a flat disk is the initial state of the coupled 3-DOF
     (or 6-DOF) slider :class:`tfc.dynamics.coupled.CoupledSlider` (spec §8.4).
     Returns ``(case, setup, slider, static_result, extras)``; used by the workflow and the benchmark.
@@ -231,6 +252,9 @@ def dynamics_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
         ab = _static_solver(pb, grid, slip)
         if setup.protrusion["source"] == "npz":
             prot, extras["protrusion"] = load_protrusion_npz(setup.protrusion["npz_file"], grid)
+        elif setup.protrusion["source"] == "series":
+            series, extras["protrusion"] = _protrusion_series(setup.protrusion, grid, setup.duration)
+            prot = series.at(0.0)   # the static reference flies on the series' field at t = 0
         res0 = ab.solve_attitude(pb.suspension, pb.initial, None, tol=pb.tolerance,
                                  max_iterations=pb.max_iterations)
         res = res0
@@ -253,6 +277,8 @@ def dynamics_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
     nm = NewmarkParameters(beta=setup.beta, gamma=setup.gamma, solver="quasi-newton", rtol=1e-12, atol=atol,
                            max_iter=setup.max_iterations, max_halvings=setup.max_halvings)
     model = build_interface(setup.interface, pb.interface)
+    if setup.protrusion["source"] == "series":
+        prot = series
     slider = CoupledSlider(ab, body, susp, pb.suspension, model, ndof=setup.dof, protrusion=prot, track=track,
                            track_mode=setup.disk.get("mode", "moving"), xi0=setup.disk.get("xi0", 0.0) or 0.0,
                            reynolds={"scheme": setup.reynolds_scheme, "tol": setup.reynolds_tol,

@@ -38,7 +38,8 @@ Keys (every one carries its unit; defaults in brackets)::
                                 slider_roughness [[0.643, 7.147, 8.849]], disk_roughness
                                 [[0.123, 14.204, 18.163]] as [sigma_nm, R_um, eta_per_um2] (Table 2.1:
                                 slider, disk 3); both: enabled [true], elastic [true], air_shear [true]
-    [dynamics.protrusion]       source ["none"] | "npz" | "power"; npz_file; power_mW
+    [dynamics.protrusion]       source ["none"] | "npz" | "power" | "series"; npz_file; power_mW;
+                                time_offset_us [0] (series: the run time of the series' t = 0)
     [dynamics.disk]             as [two_dof.disk] (docs/dynamics.md §4.6); speed_m_s defaults to
                                 the case's disk speed at the slider centre; track_mode adds "flat".
 
@@ -161,9 +162,14 @@ CASE_OVERRIDES = Section("dynamics.interface", "", (*_SWITCHES, *INTERFACE.field
 
 PROTRUSION = Section("dynamics.protrusion", "Thermal protrusion the slider flies with in the dynamics.", (
     F("source", "choice", "none", "`none`, `npz`: a protrusion NPZ (tfc export-protrusion), `power`: the coupled "
-      "TFC loop at power_mW.", choices=("none", "npz", "power")),
-    F("npz_file", "str", None, "npz only: the NPZ, relative to the workflow file.", nullable=True),
+      "TFC loop at power_mW, `series`: a protrusion time series (the `protrusion_series.npz` of tfc "
+      "heater-response), interpolated in time: a heater step while flying.",
+      choices=("none", "npz", "power", "series")),
+    F("npz_file", "str", None, "npz and series only: the NPZ, relative to the workflow file.", nullable=True),
     F("power_mW", "float", None, "power only: heater power.", min=0.0, nullable=True),
+    F("time_offset_us", "float", 0.0, "series only: the dynamics time of the series' t = 0 (the heater power "
+      "change of a heater-response run); its first field holds before, its last after its span. The series "
+      "must overlap the run [0, duration_us].", si_name="time_offset"),
 ))
 
 TRACK_MODES = ("moving", "frozen", "flat")
@@ -231,7 +237,7 @@ def parse_dynamics_table(table: Mapping[str, Any], base_dir: str | Path = ".", *
     springs, sres = _parse_suspension(table.get("suspension", {}), problems)
     body, bres = _parse_body(table.get("body", {}), problems)
     iface, ires = _parse_interface(table.get("interface", {}), problems)
-    prot, pres = _parse_protrusion(table.get("protrusion", {}), Path(base_dir), problems)
+    prot, pres = _parse_protrusion(table.get("protrusion", {}), Path(base_dir), dur, problems)
     disk, dres = _parse_disk(table.get("disk", {}), Path(base_dir), disk_speed, problems)
     if problems:
         raise ConfigError(problems)
@@ -370,27 +376,61 @@ def interface_with_overrides(ip: Any, overrides: Mapping[str, Any]):
     return InterfaceParameters.from_dict({**base, **overrides}, path="dynamics.interface")
 
 
-def _parse_protrusion(t: Any, base_dir: Path, problems: list[Problem]) -> tuple[dict, dict]:
+def _parse_protrusion(t: Any, base_dir: Path, duration: Optional[float],
+                      problems: list[Problem]) -> tuple[dict, dict]:
     n0 = len(problems)
     res, v = validate_table(PROTRUSION, t, problems)
     if len(problems) > n0:
         return {"source": "none"}, res
     out: dict[str, Any] = {"source": v.source}
     res = {"source": v.source}
-    if v.source == "npz":
+    if v.source in ("npz", "series"):
         f = v.npz_file
+        what = ("a protrusion NPZ (tfc export-protrusion)" if v.source == "npz" else
+                "a protrusion time series NPZ (protrusion_series.npz of tfc heater-response)")
         if not f:
-            problems.append(Problem("dynamics.protrusion.npz_file", "a protrusion NPZ (tfc export-protrusion) "
-                                    "is required for source = 'npz'", f))
+            problems.append(Problem("dynamics.protrusion.npz_file", f"{what} is required for source = "
+                                    f"'{v.source}'", f))
         else:
             p = Path(f)
             out["npz_file"] = str(p if p.is_absolute() else base_dir / p)
             res["npz_file"] = f
+            if v.source == "series":
+                out["time_offset"] = v.time_offset
+                res["time_offset_us"] = v.time_offset * 1e6
+                _check_series(out["npz_file"], f, v.time_offset, duration, problems)
     elif v.source == "power":
         if v.power is None:
             problems.append(Problem("dynamics.protrusion.power_mW", "is required for source = 'power'"))
         out["power"] = (res.setdefault("power_mW", t.get("power_mW")) or 0.0) * 1e-3
+    if v.source != "series" and t.get("time_offset_us") is not None:
+        problems.append(Problem("dynamics.protrusion.time_offset_us", "applies to source = 'series' only",
+                                t.get("time_offset_us")))
     return out, res
+
+
+def _check_series(path: str, given: str, offset: float, duration: Optional[float],
+                  problems: list[Problem]) -> None:
+    """The series file reads as one and its span (shifted by the offset) overlaps the run."""
+    from ..dynamics.protrusion_series import ProtrusionSeries
+    from ..errors import InputFileError
+
+    if not Path(path).is_file():
+        problems.append(Problem("dynamics.protrusion.npz_file", f"no such file ({path})", given))
+        return
+    try:
+        s = ProtrusionSeries.from_npz(path, time_offset=offset)
+    except InputFileError as exc:
+        problems.append(Problem("dynamics.protrusion.npz_file", str(exc), given))
+        return
+    if not duration:
+        return
+    t0, t1 = float(s.time[0]), float(s.time[-1])
+    if t1 <= 0.0 or t0 >= duration:
+        problems.append(Problem("dynamics.protrusion.time_offset_us", f"the series spans {t0 * 1e6:g} to "
+                                f"{t1 * 1e6:g} us of the run with this offset, outside the run [0, "
+                                f"{duration * 1e6:g}] us: the protrusion would not change (use source = "
+                                f"'npz' for a fixed one)", offset * 1e6))
 
 
 def _parse_disk(t: Any, base_dir: Path, disk_speed: float, problems: list[Problem]) -> tuple[dict, dict]:

@@ -68,6 +68,7 @@ HISTORY_FIELDS = {
     "friction_y": ("mN", 1e3), "shear_x": ("mN", 1e3), "shear_y": ("mN", 1e3),
     "contact_cells": ("count", 1.0), "disk_height_transducer": ("nm", 1e9),
     "friction_heat": ("mW", 1e3),
+    "protrusion_transducer": ("nm", 1e9),   # a protrusion series only (the dynamics workflow adds it)
     "iterations": ("count", 1.0), "halvings": ("count", 1.0),
     "x": ("nm", 1e9), "y": ("nm", 1e9), "yaw": ("urad", 1e6),
     "offtrack": ("nm", 1e9), "downtrack": ("nm", 1e9),

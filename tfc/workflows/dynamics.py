@@ -2,9 +2,11 @@
 
 Steps (spec §8.4): the protrusion of the ``[dynamics.protrusion]`` source (none, an NPZ from
 ``tfc export-protrusion``, or a heater power through the static coupled loop
-:class:`tfc.coupling.loop.CoupledTFC`) is frozen on the ABS (spec §8.3); the static flying attitude
-with it on a flat disk is the initial state; then the coupled 3-DOF (or 6-DOF) run
-(:class:`tfc.dynamics.coupled.CoupledSlider`) flies over the (moving) disk track with contact,
+:class:`tfc.coupling.loop.CoupledTFC`) is frozen on the ABS (spec §8.3), or a time series
+(``source = "series"``: the ``protrusion_series.npz`` of ``tfc heater-response``, interpolated in time,
+so a heater step while flying is one run; ``history.csv`` then adds ``protrusion_transducer_nm``);
+the static flying attitude with it (the series' field at t = 0) on a flat disk is the initial state;
+then the coupled 3-DOF (or 6-DOF) run (:class:`tfc.dynamics.coupled.CoupledSlider`) flies over the (moving) disk track with contact,
 adhesion, friction and air shear. The run record (kind ``dynamics``) holds ``history.csv`` /
 ``history.npz`` (time histories), ``spectra.csv`` (Welch spectra over the statistics window),
 ``history.png``, ``spectra.png``, ``track.png`` and ``track_spectrum.csv`` (track disks: raw and
@@ -44,7 +46,8 @@ _SPECTRA = {
 _STATS = {"fh_transducer": ("nm", 1e9), "min_spacing": ("nm", 1e9), "min_gap": ("nm", 1e9),
           "pitch": ("urad", 1e6), "roll": ("urad", 1e6), "contact_force": ("mN", 1e3),
           "adhesion_force": ("mN", 1e3), "friction_x": ("mN", 1e3), "friction_y": ("mN", 1e3),
-          "shear_x": ("mN", 1e3), "shear_y": ("mN", 1e3), "offtrack": ("nm", 1e9), "downtrack": ("nm", 1e9)}
+          "shear_x": ("mN", 1e3), "shear_y": ("mN", 1e3), "offtrack": ("nm", 1e9), "downtrack": ("nm", 1e9),
+          "protrusion_transducer": ("nm", 1e9)}
 
 
 def run_dynamics_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
@@ -92,6 +95,10 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
     from .outputs import write_track_outputs
 
     h = out.history
+    pseries, g = slider.protrusion_series, slider.grid
+    if pseries is not None:   # the heater step's protrusion at the transducer, beside the FH it lowers
+        h = {**h, "protrusion_transducer": np.array([float(g.interpolate(pseries.at(t), *slider.transducer))
+                                                     for t in h["t"]])}
     names, cols = [], []
     for key, arr in h.items():
         unit, f = HISTORY_FIELDS.get(key, ("", 1.0))
@@ -101,9 +108,9 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
     si = {"nm": "m", "urad": "rad", "mN": "N", "us": "s", "count": "count", "pJ": "J", "mW": "W"}
     rec.write_npz("history.npz", **{f"{k}_{si[HISTORY_FIELDS.get(k, ('count', 1))[0]]}": np.asarray(v)
                                     for k, v in h.items()})
-    g = slider.grid
+    prot_final = pseries.at(h["t"][-1]) if pseries is not None else slider.protrusion
     rec.write_npz("final_fields.npz", grid_x_m=g.x, grid_y_m=g.y, pressure_Pa=out.p_final,
-                  protrusion_m=np.zeros(g.shape) if slider.protrusion is None else slider.protrusion,
+                  protrusion_m=np.zeros(g.shape) if prot_final is None else prot_final,
                   contact_pressure_Pa=(out.interface.p_elastic + out.interface.p_asperity)
                   if out.interface is not None else np.zeros(g.shape),
                   friction_heat_flux_W_m2=out.friction_heat_flux if out.friction_heat_flux is not None
@@ -141,6 +148,8 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
     series = {"transducer FH (nm)": h["fh_transducer"] * 1e9, "min spacing (nm)": h["min_spacing"] * 1e9,
               "pitch (µrad)": h["pitch"] * 1e6, "roll (µrad)": h["roll"] * 1e6,
               "contact force (mN)": h["contact_force"] * 1e3, "friction x (mN)": h["friction_x"] * 1e3}
+    if pseries is not None:
+        series["protrusion at transducer (nm)"] = h["protrusion_transducer"] * 1e9
     if slider.ndof == 6:
         series["off-track (nm)"] = h["offtrack"] * 1e9
         series["down-track (nm)"] = h["downtrack"] * 1e9
@@ -171,6 +180,9 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
         # asperity contact acts below the glide height (spec §2.7): the run is in intermittent
         # contact when its minimum spacing falls below it and the mean contact force is > 0
         headline["glide_height_nm"] = im.surface.glide_height * 1e9
+    if pseries is not None:   # a heater step: where the run ends, beside the window statistics
+        headline.update({"fh_transducer_final_nm": float(h["fh_transducer"][-1]) * 1e9,
+                         "protrusion_transducer_final_nm": float(h["protrusion_transducer"][-1]) * 1e9})
     headline.update(peaks)
     return headline
 
