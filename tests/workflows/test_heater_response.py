@@ -59,3 +59,26 @@ def test_shipped_heater_response_runs(tmp_path, capsys):
     assert series.time.size == len(stored) and np.all(series.at(0.0) == 0.0) and series.at(1.0).max() > 0
     hist = np.genfromtxt(run / "history.csv", delimiter=",", names=True)
     assert hist["power_mW"][0] == 0.0 and hist["power_mW"][-1] == 40.0
+    # the series drives `tfc dynamics` (issue 16 item 4): the heater step while flying in one run
+    wf = tmp_path / "fly.toml"
+    wf.write_text(f'''workflow = "dynamics"
+case = "builtin:femto-tfc"
+[dynamics]
+grid_nx = 21
+grid_ny = 21
+duration_us = 40.0
+step_ns = 500.0
+stats_start_us = 30.0
+[dynamics.interface]
+enabled = false
+[dynamics.protrusion]
+source = "series"
+npz_file = "{run / 'protrusion_series.npz'}"
+time_offset_us = 5.0
+''')
+    assert main(["dynamics", str(wf), "--out", str(tmp_path / "fly"), "--json"]) == 0
+    fly = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    h = np.load(Path(fly["run_dir"]) / "history.npz")
+    t, fh, pt = h["t_s"], h["fh_transducer_m"], h["protrusion_transducer_m"]
+    assert np.all(pt[t <= 5e-6] == pt[0]) and pt[-1] > pt[0] + 0.01e-9   # the step starts at 5 µs
+    assert np.ptp(fh[t <= 5e-6]) < 0.01e-9 and fh[-1] < fh[0]           # and lowers the transducer

@@ -6,8 +6,8 @@ Steps (spec §8.4): the protrusion of the ``[dynamics.protrusion]`` source (none
 (``source = "series"``: the ``protrusion_series.npz`` of ``tfc heater-response``, interpolated in time,
 so a heater step while flying is one run; ``history.csv`` then adds ``protrusion_transducer_nm``);
 the static flying attitude with it (the series' field at t = 0) on a flat disk is the initial state;
-then the coupled 3-DOF (or 6-DOF) run (:class:`tfc.dynamics.coupled.CoupledSlider`) flies over the (moving) disk track with contact,
-adhesion, friction and air shear. The run record (kind ``dynamics``) holds ``history.csv`` /
+then the coupled 3-DOF (or 6-DOF) run (:class:`tfc.dynamics.coupled.CoupledSlider`) flies over the
+(moving) disk track with contact, adhesion, friction and air shear. The run record (kind ``dynamics``) holds ``history.csv`` /
 ``history.npz`` (time histories), ``spectra.csv`` (Welch spectra over the statistics window),
 ``history.png``, ``spectra.png``, ``track.png`` and ``track_spectrum.csv`` (track disks: raw and
 burnished profiles and their PSDs), ``final_fields.npz`` and ``summary.json`` (statistics: mean,
