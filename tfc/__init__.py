@@ -23,6 +23,7 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 # (the dynamics job is tfc.api.dynamics: tfc.dynamics is the dynamics package)
 __getattr__, __dir__, __all__ = lazy_exports(__name__, {
     ".api": ["Result", "load_case", "run_workflow", "touchdown", "compare_heat_models", "export_protrusion",
-             "ambient_sweep", "static", "thermal", "contact_curves", "two_dof", "fit_body"],
+             "ambient_sweep", "static", "thermal", "contact_curves", "two_dof", "fit_body", "heater_response",
+             "dynamic_touchdown"],
 })
 __all__ += ["__version__"]

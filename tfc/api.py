@@ -30,14 +30,15 @@ import numpy as np
 from .config.loader import Case, load_case
 
 __all__ = ["Result", "load_case", "run_workflow", "touchdown", "compare_heat_models", "export_protrusion",
-           "ambient_sweep", "static", "thermal", "contact_curves", "dynamics", "two_dof", "fit_body"]
+           "ambient_sweep", "static", "thermal", "contact_curves", "dynamics", "two_dof", "fit_body",
+           "heater_response", "dynamic_touchdown"]
 
 #: the table a job's :attr:`Result.arrays` reads (CSV columns or NPZ arrays of the run record)
 MAIN_TABLE = {
     "touchdown": "touchdown.csv", "compare-heat-models": "comparison.csv", "export-protrusion": "summary.csv",
     "ambient-sweep": "ambient_sweep.csv", "static": "fields.npz", "thermal": "protrusion.npz",
     "contact-curves": "contact_curves.csv", "two-dof": "history.csv", "dynamics": "history.csv",
-    "fit-body": "fit_history.csv",
+    "fit-body": "fit_history.csv", "heater-response": "history.csv", "dynamic-touchdown": "observables.csv",
 }
 #: what :meth:`Result.plot` draws: (x column, y columns, column that splits the curves)
 PLOTS: dict[str, tuple[str, tuple[str, ...], str | None]] = {
@@ -261,3 +262,16 @@ def fit_body(case: Any = "builtin:femto-tfc", *, overrides: Mapping[str, Any] | 
              out: str | Path | None = None, **settings: Any) -> Result:
     """Fit body parameters to a target protrusion map (``[fit_body]``)."""
     return _job("fit-body", case, overrides, out, settings)
+
+
+def heater_response(case: Any = "builtin:femto-tfc", *, overrides: Mapping[str, Any] | None = None,
+                    out: str | Path | None = None, **settings: Any) -> Result:
+    """Heater transient: temperature, protrusion and FH vs time (``[heater_response]``: mode, power_mW, ...)."""
+    return _job("heater-response", case, overrides, out, settings)
+
+
+def dynamic_touchdown(case: Any = "builtin:femto-tfc", *, powers_mW: Sequence[float] | None = None,
+                      overrides: Mapping[str, Any] | None = None, out: str | Path | None = None,
+                      **settings: Any) -> Result:
+    """Partial-contact dynamics over heater powers: dynamic vs static touch-down (``[dynamic_touchdown]``)."""
+    return _job("dynamic-touchdown", case, overrides, out, {"powers_mW": powers_mW, **settings})

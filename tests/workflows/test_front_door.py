@@ -44,6 +44,20 @@ def test_every_declared_workflow_resolves_with_its_summary():
         assert e.module is None and e.citation == citation, kind
 
 
+def test_every_built_in_job_has_an_api_function():
+    """One function of tfc.api per built-in workflow kind (``touchdown``, ``heater_response``, ...),
+    re-exported by tfc (the dynamics job only as tfc.api.dynamics: tfc.dynamics is the package)."""
+    import tfc
+    import tfc.api as api
+    from tfc.workflows.builtin import BUILTIN_WORKFLOWS
+
+    for kind in BUILTIN_WORKFLOWS:
+        name = kind.replace("-", "_")
+        assert callable(getattr(api, name, None)) and name in api.__all__, kind
+        if name != "dynamics":
+            assert getattr(tfc, name) is getattr(api, name), kind
+
+
 def test_static_api_result(tmp_path):
     import tfc
 
