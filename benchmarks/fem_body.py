@@ -17,6 +17,7 @@ Usage::
     python benchmarks/fem_body.py [--model femto-tfc] [--resolution 1.0] [--power-mW 50]
                                   [--htc 1e5] [--refine 0.5,0.71,1,1.41]
                                   [--elastic-solver auto|amg|direct] [--thermal-solver ...]
+                                  [--cholesky-backend scikit-sparse|cvxopt]
 
 Timings depend on the machine load (the development machine is shared; see docs/fem.md).
 """
@@ -34,7 +35,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from fem_models import BODY_MODELS, AbsLoad, SliderBody  # noqa: E402
+from fem_models import BODY_MODELS, AbsLoad, SliderBody, cholesky  # noqa: E402
 from tfc.geometry.grid import ABSGrid  # noqa: E402
 
 
@@ -87,6 +88,7 @@ def timing(model: str, resolution: float, power: float, htc: float, constraint: 
             "resolve_factorized_over_first_solve_cpu": settled_cpu / first_cpu,
             "elastic_solver": elastic_solver, "thermal_solver": thermal_solver,
             "elastic_solver_used": sb._elastic_solver.uses,
+            "cholesky_backend": sb._elastic_solver._chol.backend if sb._elastic_solver.factorized else None,
             "resolve_factorized_peak_protrusion_nm": s5.summary()["peak_protrusion_nm"],
             "load_average_1min": os.getloadavg()[0],
             "power_mW": power * 1e3, "peak_protrusion_nm": sm["peak_protrusion_nm"],
@@ -131,7 +133,11 @@ def main(argv=None) -> int:
     p.add_argument("--no-timing", action="store_true")
     p.add_argument("--elastic-solver", default="auto", choices=["auto", "amg", "direct"])
     p.add_argument("--thermal-solver", default="auto", choices=["auto", "amg", "direct"])
+    p.add_argument("--cholesky-backend", choices=list(cholesky.CHOLESKY_BACKENDS),
+                   help="CHOLMOD binding (default: the first of them installed)")
     a = p.parse_args(argv)
+    if a.cholesky_backend:
+        cholesky.CHOLESKY_BACKENDS = (a.cholesky_backend,)
     if not a.no_timing:
         print(json.dumps(timing(a.model, a.resolution, a.power_mW * 1e-3, a.htc, a.constraint,
                                        a.elastic_solver, a.thermal_solver)), flush=True)

@@ -12,11 +12,14 @@ and the conduction matrix of each ABS load (:math:`K + M_{abs}`, new per couplin
 Robin term changed a little) is solved by CG preconditioned with the factor of an earlier ABS
 load's matrix (:meth:`OperatorSolver.refresh`), factorized anew when that CG contracts poorly.
 
-The factorization is CHOLMOD's supernodal Cholesky through the optional package ``cvxopt``
-(``pip install tfc[direct]``), imported lazily. The fill-reducing order is a geometric nested
-dissection of the tensor-product node grid (:func:`tensor_nested_dissection`): on the slider's
-thin graded meshes it factorizes 1.6× faster and with less fill than CHOLMOD's default AMD order
-(measured, docs/fem.md). Without the package every solve stays AMG-preconditioned CG
+The factorization is CHOLMOD's supernodal Cholesky through one of two optional bindings, imported
+lazily, the first of :data:`CHOLESKY_BACKENDS` that imports: ``scikit-sparse`` (BSD-2, built
+against the system SuiteSparse; ``pip install tfc[direct]``) or ``cvxopt`` (GPL-3, a wheel with
+its own SuiteSparse; ``pip install tfc[direct-gpl]``). Both run the same CHOLMOD code on the same
+order; measured in docs/fem.md. The fill-reducing order is a geometric nested dissection of the
+tensor-product node grid (:func:`tensor_nested_dissection`): on the slider's thin graded meshes it
+factorizes 1.6× faster and with less fill than CHOLMOD's default AMD order (measured,
+docs/fem.md). Without either package every solve stays AMG-preconditioned CG
 (:class:`fem_models.elasticity.AMGSolver`).
 
 Policy (:class:`OperatorSolver`, ``method``):
@@ -38,8 +41,8 @@ import scipy.sparse as sp
 from tfc.errors import ConfigError, ConvergenceError, Problem
 from tfc.ordering import tensor_nested_dissection
 
-__all__ = ["SOLVER_METHODS", "cholmod_available", "tensor_nested_dissection", "constrain",
-           "CholeskySolver", "OperatorSolver", "check_method"]
+__all__ = ["SOLVER_METHODS", "CHOLESKY_BACKENDS", "cholmod_available", "cholesky_backend",
+           "tensor_nested_dissection", "constrain", "CholeskySolver", "OperatorSolver", "check_method"]
 
 log = logging.getLogger(__name__)
 _NO_PACKAGE_LOGGED = False
@@ -54,13 +57,29 @@ def check_method(name: str, value: str) -> str:
     return value
 
 
-def cholmod_available() -> bool:
-    """True when the optional CHOLMOD binding (``cvxopt``) imports."""
+#: CHOLMOD bindings in order of preference (the permissive one first; equal speed, docs/fem.md).
+CHOLESKY_BACKENDS = ("scikit-sparse", "cvxopt")
+_BACKEND_MODULES = {"scikit-sparse": "sksparse.cholmod", "cvxopt": "cvxopt.cholmod"}
+
+
+def _module_imports(backend: str) -> bool:
+    import importlib
+
     try:
-        import cvxopt.cholmod  # noqa: F401
+        importlib.import_module(_BACKEND_MODULES[backend])
     except ImportError:
         return False
     return True
+
+
+def cholesky_backend() -> str | None:
+    """The first of :data:`CHOLESKY_BACKENDS` whose binding imports, or None."""
+    return next((name for name in CHOLESKY_BACKENDS if _module_imports(name)), None)
+
+
+def cholmod_available() -> bool:
+    """True when an optional CHOLMOD binding (:data:`CHOLESKY_BACKENDS`) imports."""
+    return cholesky_backend() is not None
 
 
 def constrain(A: sp.spmatrix, fixed: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
@@ -82,24 +101,51 @@ class CholeskySolver:
     Parameters
     ----------
     A : sparse matrix
-        Symmetric positive definite (constraints already applied); only its lower triangle is read.
+        Symmetric positive definite (constraints already applied).
     order : ndarray of int, optional
         Fill-reducing elimination order (default CHOLMOD's AMD).
+    backend : {"scikit-sparse", "cvxopt"}, optional
+        The CHOLMOD binding (default :func:`cholesky_backend`).
 
     Raises
     ------
     ImportError
-        Without ``cvxopt``.
+        Without a CHOLMOD binding.
     ArithmeticError
         When ``A`` is not positive definite.
     """
 
-    def __init__(self, A: sp.spmatrix, order: np.ndarray | None = None) -> None:
+    def __init__(self, A: sp.spmatrix, order: np.ndarray | None = None, backend: str | None = None) -> None:
+        backend = backend or cholesky_backend()
+        if backend is None:
+            raise ImportError("no CHOLMOD binding: pip install tfc[direct]")
+        self.n, self.backend = A.shape[0], backend
+        t = time.perf_counter()
+        if backend == "scikit-sparse":
+            self._init_sksparse(A, order)
+        else:
+            self._init_cvxopt(A, order)
+        self.factor_s = time.perf_counter() - t
+
+    def _init_sksparse(self, A: sp.spmatrix, order: np.ndarray | None) -> None:
+        from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
+
+        # scikit-sparse 0.4 takes no user order: factorize P A Pᵀ in its natural order instead
+        self._perm = None if order is None else np.asarray(order, dtype=np.int64)
+        Ap = A if self._perm is None else sp.csr_matrix(A)[self._perm][:, self._perm]
+        Ap = sp.csc_matrix(Ap)
+        Ap.sort_indices()
+        try:
+            self._F = cholesky(Ap, mode="supernodal",
+                               ordering_method="default" if self._perm is None else "natural")
+        except CholmodNotPositiveDefiniteError as e:
+            raise ArithmeticError(str(e)) from e
+
+    def _init_cvxopt(self, A: sp.spmatrix, order: np.ndarray | None) -> None:
         import cvxopt
         import cvxopt.cholmod as cholmod
 
-        n = A.shape[0]
-        t = time.perf_counter()
+        n = self.n
         lo = sp.tril(A, format="coo")
         M = cvxopt.spmatrix(cvxopt.matrix(lo.data.astype(float)),
                             cvxopt.matrix(lo.row.astype(np.int64), tc="i"),
@@ -111,11 +157,17 @@ class CholeskySolver:
         else:
             self._F = cholmod.symbolic(M, p=cvxopt.matrix(np.asarray(order, dtype=np.int64), tc="i"), uplo="L")
         cholmod.numeric(M, self._F)
-        self._cvxopt, self._cholmod, self.n = cvxopt, cholmod, n
-        self.factor_s = time.perf_counter() - t
+        self._cvxopt, self._cholmod = cvxopt, cholmod
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """``A⁻¹ b`` for one (n,) or several (n, k) right-hand sides."""
+        if self.backend == "scikit-sparse":
+            B = np.asarray(b, dtype=float).reshape(self.n, -1)
+            if self._perm is None:
+                return self._F(B).reshape(np.shape(b))
+            x = np.empty_like(B)
+            x[self._perm] = self._F(B[self._perm])
+            return x.reshape(np.shape(b))
         B = self._cvxopt.matrix(np.array(b, dtype=float, order="F").reshape(self.n, -1))
         self._cholmod.solve(self._F, B)
         return np.array(B).reshape(np.shape(b))
@@ -195,7 +247,8 @@ class OperatorSolver:
                 log.warning("%s: Cholesky factorization failed (%s); AMG-PCG", self.name, e)
             else:
                 self.timings["factor_s"] = self._chol.factor_s
-                log.info("%s: %d dofs factorized in %.2f s", self.name, self.Am.shape[0], self._chol.factor_s)
+                log.info("%s: %d dofs factorized in %.2f s (%s)", self.name, self.Am.shape[0],
+                         self._chol.factor_s, self._chol.backend)
         return self._chol
 
     def amg(self):

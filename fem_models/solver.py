@@ -219,7 +219,7 @@ class SliderBody:
         default) or ``joule`` (σ|∇φ|²), resistance or resistivity, TCR, lead contact.
     elastic_solver, thermal_solver : {"auto", "amg", "direct"}
         Linear solvers (:mod:`fem_models.cholesky`): ``amg`` AMG-preconditioned CG; ``direct`` a
-        sparse Cholesky factorization (optional package ``cvxopt``; AMG-PCG without it); ``auto``
+        sparse Cholesky factorization (optional ``scikit-sparse`` or ``cvxopt``; AMG-PCG without); ``auto``
         AMG-PCG for the first ABS load, then, once the body is re-solved with a new ABS load or
         :meth:`expect_resolves` announces a loop, the elastic operator factorized once (both
         fields by two triangular solves) and each new conduction matrix solved by CG

@@ -11,7 +11,15 @@ from tfc.geometry.grid import ABSGrid
 
 from fem_test_helpers import coarse_body
 
-needs_cholmod = pytest.mark.skipif(not cholmod_available(), reason="optional cvxopt (CHOLMOD) not installed")
+needs_cholmod = pytest.mark.skipif(not cholmod_available(), reason="no optional CHOLMOD binding installed")
+
+
+def installed(backend):
+    return pytest.param(backend, marks=pytest.mark.skipif(
+        not cholesky._module_imports(backend), reason=f"optional {backend} not installed"))
+
+
+every_backend = pytest.mark.parametrize("backend", [installed(b) for b in cholesky.CHOLESKY_BACKENDS])
 
 
 def laplacian_3d(nx, ny, nz):
@@ -46,9 +54,10 @@ def test_constrain_keeps_spd_and_zero_rows():
     assert np.linalg.eigvalsh(Am.toarray()).min() > 0
 
 
-@needs_cholmod
+@every_backend
 @pytest.mark.parametrize("ncomp", [1, 3])
-def test_cholesky_matches_amg_and_exact(ncomp):
+def test_cholesky_matches_amg_and_exact(ncomp, backend, monkeypatch):
+    monkeypatch.setattr(cholesky, "CHOLESKY_BACKENDS", (backend,))
     shape = (8, 6, 5)
     L = laplacian_3d(*shape)
     A = sp.kron(L, sp.identity(ncomp)).tocsr() + sp.kron(L, np.ones((ncomp, ncomp)) * 0.1).tocsr()
@@ -59,7 +68,7 @@ def test_cholesky_matches_amg_and_exact(ncomp):
     direct = OperatorSolver(A, fixed, ncomp=ncomp, order=order, method="direct", tol=1e-10)
     amg = OperatorSolver(A, fixed, ncomp=ncomp, method="amg", tol=1e-10)
     xd = direct.solve(b)
-    assert direct.uses == "direct" and direct.iterations == 0
+    assert direct.uses == "direct" and direct.iterations == 0 and direct._chol.backend == backend
     xa = amg.solve(b)
     assert amg.uses == "amg"
     free = np.setdiff1d(np.arange(A.shape[0]), fixed)
@@ -70,8 +79,9 @@ def test_cholesky_matches_amg_and_exact(ncomp):
     assert np.all(xd[fixed] == 0)
 
 
-@needs_cholmod
-def test_not_positive_definite_falls_back_to_amg():
+@every_backend
+def test_not_positive_definite_falls_back_to_amg(backend, monkeypatch):
+    monkeypatch.setattr(cholesky, "CHOLESKY_BACKENDS", (backend,))
     A = laplacian_3d(4, 4, 4) - 2.5 * sp.identity(64)  # indefinite
     s = OperatorSolver(A.tocsr(), np.zeros(0, int), method="direct")
     assert not s.factorize() and s.uses == "amg"
@@ -151,6 +161,30 @@ def test_refresh_preconditions_with_the_stale_factor_then_refactorizes():
     s.refresh(A)
     s.solve(b)  # the poor contraction above refactorized this operator: exact solve
     assert s.iterations == 0 and not s._stale
+
+
+@every_backend
+@pytest.mark.parametrize("nested_dissection", [False, True])
+def test_backend_solves_one_and_several_right_hand_sides(backend, nested_dissection):
+    shape = (7, 5, 4)
+    A = laplacian_3d(*shape) + 0.1 * sp.identity(140)
+    order = tensor_nested_dissection(np.arange(140).reshape(shape)) if nested_dissection else None
+    f = cholesky.CholeskySolver(A, order, backend=backend)
+    b = np.random.default_rng(3).standard_normal((140, 3))
+    exact = np.linalg.solve(A.toarray(), b)
+    assert f.backend == backend and f.factor_s >= 0
+    assert np.abs(f.solve(b) - exact).max() < 1e-12 * np.abs(exact).max()
+    x1 = f.solve(b[:, 1])
+    assert x1.shape == (140,) and np.abs(x1 - exact[:, 1]).max() < 1e-12 * np.abs(exact).max()
+
+
+def test_backend_preference_and_none(monkeypatch):
+    assert cholesky.CHOLESKY_BACKENDS[0] == "scikit-sparse"  # the permissive binding first
+    monkeypatch.setattr(cholesky, "CHOLESKY_BACKENDS", ("no-such-binding",))
+    monkeypatch.setitem(cholesky._BACKEND_MODULES, "no-such-binding", "no_such_module_xyz")
+    assert cholesky.cholesky_backend() is None and not cholmod_available()
+    with pytest.raises(ImportError, match="tfc.direct."):
+        cholesky.CholeskySolver(sp.identity(3).tocsr())
 
 
 @needs_cholmod
