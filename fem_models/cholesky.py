@@ -13,10 +13,11 @@ Robin term changed a little) is solved by CG preconditioned with the factor of a
 load's matrix (:meth:`OperatorSolver.refresh`), factorized anew when that CG contracts poorly.
 
 The factorization is CHOLMOD's supernodal Cholesky through one of two optional bindings, imported
-lazily, the first of :data:`CHOLESKY_BACKENDS` that imports: ``scikit-sparse`` (BSD-2, built
-against the system SuiteSparse; ``pip install tfc[direct]``) or ``cvxopt`` (GPL-3, a wheel with
-its own SuiteSparse; ``pip install tfc[direct-gpl]``). Both run the same CHOLMOD code on the same
-order; measured in docs/fem.md. The fill-reducing order is a geometric nested dissection of the
+lazily, the first of :data:`CHOLESKY_BACKENDS` that imports: ``cvxopt`` (GPL-3, a wheel with its
+own SuiteSparse; ``pip install tfc[direct-gpl]``) or ``scikit-sparse`` (BSD-2, built against the
+system SuiteSparse; ``pip install tfc[direct]``). Both run CHOLMOD on the same order and give the
+same numbers; cvxopt factorizes 1.4–2× faster, scikit-sparse solves as fast or faster with a third
+of the memory (measured, docs/fem.md), hence cvxopt first where both are installed. The fill-reducing order is a geometric nested dissection of the
 tensor-product node grid (:func:`tensor_nested_dissection`): on the slider's thin graded meshes it
 factorizes 1.6× faster and with less fill than CHOLMOD's default AMD order (measured,
 docs/fem.md). Without either package every solve stays AMG-preconditioned CG
@@ -57,8 +58,8 @@ def check_method(name: str, value: str) -> str:
     return value
 
 
-#: CHOLMOD bindings in order of preference (the permissive one first; equal speed, docs/fem.md).
-CHOLESKY_BACKENDS = ("scikit-sparse", "cvxopt")
+#: CHOLMOD bindings in order of preference (the faster factorization first, docs/fem.md).
+CHOLESKY_BACKENDS = ("cvxopt", "scikit-sparse")
 _BACKEND_MODULES = {"scikit-sparse": "sksparse.cholmod", "cvxopt": "cvxopt.cholmod"}
 
 
@@ -104,7 +105,7 @@ class CholeskySolver:
         Symmetric positive definite (constraints already applied).
     order : ndarray of int, optional
         Fill-reducing elimination order (default CHOLMOD's AMD).
-    backend : {"scikit-sparse", "cvxopt"}, optional
+    backend : {"cvxopt", "scikit-sparse"}, optional
         The CHOLMOD binding (default :func:`cholesky_backend`).
 
     Raises

@@ -179,7 +179,10 @@ def test_backend_solves_one_and_several_right_hand_sides(backend, nested_dissect
 
 
 def test_backend_preference_and_none(monkeypatch):
-    assert cholesky.CHOLESKY_BACKENDS[0] == "scikit-sparse"  # the permissive binding first
+    assert set(cholesky.CHOLESKY_BACKENDS) == {"cvxopt", "scikit-sparse"}
+    monkeypatch.setattr(cholesky, "CHOLESKY_BACKENDS", ("no-such-binding", "cvxopt"))
+    monkeypatch.setitem(cholesky._BACKEND_MODULES, "no-such-binding", "no_such_module_xyz")
+    assert cholesky.cholesky_backend() == ("cvxopt" if cholesky._module_imports("cvxopt") else None)
     monkeypatch.setattr(cholesky, "CHOLESKY_BACKENDS", ("no-such-binding",))
     monkeypatch.setitem(cholesky._BACKEND_MODULES, "no-such-binding", "no_such_module_xyz")
     assert cholesky.cholesky_backend() is None and not cholmod_available()
