@@ -189,7 +189,7 @@ def _static_solver(pb, grid, slip):
     from .airbearing.steady import StaticAirBearing
 
     if interface_active(pb.interface):
-        from .airbearing.interface_static import ContactAwareAirBearing
+        from .airbearing.contact_static import ContactAwareAirBearing
         return ContactAwareAirBearing(pb.slider, grid, pb.conditions, slip, interface=pb.interface)
     return StaticAirBearing(pb.slider, grid, pb.conditions, slip)
 

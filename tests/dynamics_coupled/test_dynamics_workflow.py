@@ -114,7 +114,7 @@ def test_malformed_protrusion_npz_is_an_input_file_error(tmp_path):
 
 def test_interface_from_the_case_acts_on_static_reference_and_dynamics(tmp_path):
     """``[dynamics.interface] source = "case"``: the case's [interface] in both (tiny grid, no power)."""
-    from tfc.airbearing.interface_static import ContactAwareAirBearing
+    from tfc.airbearing.contact_static import ContactAwareAirBearing
     from tfc.assembly import dynamics_run as build_run
 
     doc = {"workflow": "dynamics", "case": "builtin:femto-tfc",

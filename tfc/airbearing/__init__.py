@@ -10,6 +10,6 @@ __getattr__, __dir__, __all__ = lazy_exports(__name__, {
     ".results": ["StaticResult"],
     ".steady": ["PressureSolution", "StaticAirBearing"],
     ".setup": ["StaticProblem", "solve_static"],
-    ".interface_static": ["ContactAwareAirBearing", "ContactStaticResult", "contact_force_threshold",
-                          "contact_onset", "continuation_in_rpm"],
+    ".contact_static": ["ContactAwareAirBearing", "ContactStaticResult", "contact_force_threshold", "contact_onset"],
+    ".rpm_continuation": ["continuation_in_rpm"],
 })

@@ -94,7 +94,7 @@ def interface_active(interface: Any) -> bool:
 def make_air_bearing(pb: StaticProblem, grid: ABSGrid) -> StaticAirBearing:
     """The solver of a problem: contact-aware when its interface is active (spec §6.6)."""
     if interface_active(pb.interface):
-        from .interface_static import ContactAwareAirBearing
+        from .contact_static import ContactAwareAirBearing
 
         return ContactAwareAirBearing(pb.slider, grid, pb.conditions, pb.slip_model, interface=pb.interface,
                                       face_model=pb.face_model, n_sub=pb.n_sub, shear_moment=pb.shear_moment)

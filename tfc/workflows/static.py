@@ -3,7 +3,7 @@
 The case's air bearing at its flying attitude; the optional ``[static]`` table changes the solve
 without editing the case (grid, grid kind, slip and face model, the shear moment) and asks for
 every static root in a range of the transducer spacing h_TEC (``roots_nm``: continuation in
-spacing, :func:`tfc.airbearing.interface_static.equilibria_in_spacing`; stable and unstable, with
+spacing, :func:`tfc.airbearing.spacing_scan.equilibria_in_spacing`; stable and unstable, with
 the case's interface in the balance). The run record (kind ``static``) holds ``summary.json``,
 ``fields.csv``, ``fields.npz``, ``history.csv``, ``abs.vtu``, ``pressure.png``, ``spacing.png``
 and, with ``roots_nm``, ``roots.csv`` and ``spacing_scan.csv``. ``tfc static`` runs it.
@@ -108,7 +108,8 @@ def _scan_roots(rec, pb, ab, result, h_values):
     import numpy as np
 
     from ..airbearing import Attitude
-    from ..airbearing.interface_static import ContactAwareAirBearing, equilibria_in_spacing
+    from ..airbearing.contact_static import ContactAwareAirBearing
+    from ..airbearing.spacing_scan import equilibria_in_spacing
 
     solver = ab if isinstance(ab, ContactAwareAirBearing) else ContactAwareAirBearing.from_solver(
         ab, interface=pb.interface)

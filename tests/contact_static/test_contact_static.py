@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from tfc.airbearing import Attitude, StaticAirBearing
-from tfc.airbearing.interface_static import (ContactAwareAirBearing, ContactStaticResult, ScalarProblem,
-                                             contact_force_threshold, contact_onset, continuation, stability)
+from tfc.airbearing.contact_static import (ContactAwareAirBearing, ContactStaticResult, contact_force_threshold,
+                                           contact_onset, stability)
+from tfc.airbearing.rpm_continuation import ScalarProblem, continuation
 from tfc.airbearing.setup import make_grid
 from tfc.assembly import static_problem
 from tfc.config import load_case
@@ -253,7 +254,8 @@ def test_rpm_continuation_and_spacing_scan_case3():
     down by the summit adhesion) lies below the flying one; the rpm continuation and the continuation in spacing
     (:func:`equilibria_in_spacing`) agree on the flying root, the scan finds the unstable one.
     """
-    from tfc.airbearing.interface_static import continuation_in_rpm, equilibria_in_spacing
+    from tfc.airbearing.rpm_continuation import continuation_in_rpm
+    from tfc.airbearing.spacing_scan import equilibria_in_spacing
 
     case = load_case("builtin:femto-tfc", KE_CASE)
     iface = {**KE, "preset": "dissertation-case-3"}
@@ -294,7 +296,7 @@ def test_spacing_scan_traces_the_fold_into_heavy_contact_case3():
     reported root balances force and moments. (The balance without the shear moment about the
     pivot, as the case was first reported; with it the two contact roots have merged and vanished
     at this speed: the curve's force residual peaks at −0.02 mN there.)"""
-    from tfc.airbearing.interface_static import equilibria_in_spacing
+    from tfc.airbearing.spacing_scan import equilibria_in_spacing
 
     case = load_case("builtin:femto-tfc", KE_CASE)
     iface = InterfaceParameters.from_dict({**KE, "preset": "dissertation-case-3"})
@@ -318,7 +320,7 @@ def test_spacing_scan_traces_the_fold_into_heavy_contact_case3():
 
 def test_natural_continuation_without_folds(femto):
     """High rpm, default interface: one stable root per rpm, equal to the direct solve; no folds."""
-    from tfc.airbearing.interface_static import continuation_in_rpm
+    from tfc.airbearing.rpm_continuation import continuation_in_rpm
 
     case, pb, grid = femto
     rpms = [7200.0, 6000.0, 5000.0]
