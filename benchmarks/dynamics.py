@@ -31,7 +31,7 @@ def build(n: int, target_gap: float):
     from tfc.airbearing.steady import StaticAirBearing
     from tfc.config import load_case
     from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
-    from tfc.dynamics.interface import InterfaceModel
+    from tfc.dynamics.interface_forces import InterfaceModel
     from tfc.dynamics.slider_eom import RigidSlider, Suspension
     from tfc.dynamics.tracks import synthetic_track
 

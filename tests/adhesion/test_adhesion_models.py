@@ -173,7 +173,7 @@ def test_rough_adhesion_flat_limit():
 @pytest.mark.parametrize("case", [1, 2, 3])
 def test_rough_adhesion_summit_part_vanishes_beyond_glide(case):
     """At FH ≥ glide height + 3σ the summit part is < 1 % of the flat stress (dissertation interfaces)."""
-    from tfc.contact.interface import InterfaceParameters
+    from tfc.contact.interface_parameters import InterfaceParameters
     ip = InterfaceParameters.from_dict({"preset": f"dissertation-case-{case}", "contact_model": "ke",
                                         "adhesion_model": "ke-idmt"})
     s = ip.surface

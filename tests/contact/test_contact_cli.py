@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from tfc.commands import contact_curves as cc
-from tfc.contact.interface import PRESETS, InterfaceParameters
+from tfc.contact.interface_parameters import PRESETS, InterfaceParameters
 from tfc.errors import ConfigError
 
 KEYS = ["sigma_nm", "R_um", "eta_per_um2", "sigma_s_nm", "y_s_nm", "psi", "glide_height_nm", "E_GPa"]

@@ -14,7 +14,7 @@ from tfc.airbearing.rpm_continuation import ScalarProblem, continuation
 from tfc.airbearing.setup import make_grid
 from tfc.assembly import static_problem
 from tfc.config import load_case
-from tfc.contact.interface import InterfaceParameters
+from tfc.contact.interface_parameters import InterfaceParameters
 from tfc.errors import CrashError
 
 N = 25

@@ -10,7 +10,7 @@ from tfc.airbearing.setup import make_grid
 from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
-from tfc.dynamics.interface import InterfaceModel, TABLE_2_1_MATERIALS
+from tfc.dynamics.interface_forces import InterfaceModel, TABLE_2_1_MATERIALS
 from tfc.dynamics.newmark import NewmarkParameters
 from tfc.dynamics.slider_eom import RigidSlider, offtrack_downtrack
 

@@ -106,7 +106,7 @@ class InterfaceLoads:
 
 def _as_interface(interface: Any, case: Any = None):
     """``InterfaceParameters`` from an instance, an ``[interface]`` dict, ``"none"`` / None (→ None)."""
-    from ..contact.interface import InterfaceParameters
+    from ..contact.interface_parameters import InterfaceParameters
 
     if interface is None and case is not None:
         interface = getattr(case, "interface", None)

@@ -296,10 +296,10 @@ def _parse_interface(t: Any, problems: list[Problem]) -> tuple[Optional[dict], d
 
 
 def build_interface(spec: Optional[dict], case_interface: Any = None):
-    """The :class:`~tfc.dynamics.interface.InterfaceModel` of a parsed interface table (or None).
+    """The :class:`~tfc.dynamics.interface_forces.InterfaceModel` of a parsed interface table (or None).
 
     ``source = "case"``: built from ``case_interface`` (an
-    :class:`~tfc.contact.interface.InterfaceParameters`, the case's ``[interface]``), with the keys
+    :class:`~tfc.contact.interface_parameters.InterfaceParameters`, the case's ``[interface]``), with the keys
     the table gives overriding the case's (:func:`interface_with_overrides`): its equivalent surface,
     composite modulus, hardness, contact model, flat intermolecular law and friction.
     """
@@ -310,7 +310,7 @@ def build_interface(spec: Optional[dict], case_interface: Any = None):
     from ..adhesion.intermolecular import IntermolecularAdhesion
     from ..adhesion.net import NoAdhesion
     from ..contact.roughness import equivalent_surface, hertz_modulus, moments_from_summary
-    from ..dynamics.interface import InterfaceModel
+    from ..dynamics.interface_forces import InterfaceModel
 
     E = hertz_modulus(spec["E_slider"], spec["nu_slider"], spec["E_disk"], spec["nu_disk"])
     surface = None
@@ -326,7 +326,7 @@ def build_interface(spec: Optional[dict], case_interface: Any = None):
 
 
 def _interface_from_case(spec: dict, ip: Any):
-    from ..dynamics.interface import InterfaceModel
+    from ..dynamics.interface_forces import InterfaceModel
 
     if ip is None:
         raise ConfigError([Problem("dynamics.interface.source", "'case' needs a case with an [interface] "
@@ -358,9 +358,9 @@ _ADHESION = ("contact_distance_nm", "surface_energy_J_m2", "hamaker_J")
 
 
 def interface_with_overrides(ip: Any, overrides: Mapping[str, Any]):
-    """The case's interface (:class:`~tfc.contact.interface.InterfaceParameters`) with the keys of
+    """The case's interface (:class:`~tfc.contact.interface_parameters.InterfaceParameters`) with the keys of
     ``[dynamics.interface]`` (the case's [interface] names) overriding its resolved table."""
-    from ..contact.interface import InterfaceParameters
+    from ..contact.interface_parameters import InterfaceParameters
 
     base = dict(ip.display)
     for group in _REPLACING:

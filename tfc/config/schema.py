@@ -290,7 +290,7 @@ INTERFACE = Section("interface", "Slider–disk interface: roughness, contact an
     F("separation_min_nm", "float", None, "Smallest FH of the contact curves.", nullable=True),
     F("separation_max_nm", "float", None, "Largest FH of the contact curves (> separation_min_nm).", nullable=True),
     F("separation_points", "int", None, "Points of the contact curves.", min=2, max=100000, nullable=True),
-), builder="tfc.contact.interface:InterfaceParameters.from_dict")
+), builder="tfc.contact.interface_parameters:InterfaceParameters.from_dict")
 
 
 COUPLING = Section("coupling", "The static TFC loop: air bearing ⇄ heat transfer ⇄ FE body (spec §8.1, §7.9).", (

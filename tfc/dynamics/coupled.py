@@ -11,7 +11,7 @@ force of the Newmark residual
 evaluates, for a trial :math:`q_{n+1}`, one implicit Reynolds step from the committed film state at
 :math:`t_n` with the spacing at :math:`t_{n+1}` (attitude + recess + frozen protrusion − moving
 disk surface, spec §6.1, §8.3, §9.6), then the per-cell interface forces (elastic contact, asperity
-contact, adhesion, friction, air shear, :mod:`tfc.dynamics.interface`, spec §9.5). The coupling is
+contact, adhesion, friction, air shear, :mod:`tfc.dynamics.interface_forces`, spec §9.5). The coupling is
 solved by the integrator's quasi-Newton iteration (Broyden updates) started from the **linearized
 air bearing** — the static stiffness matrix :math:`\\partial(F, M_\\theta, M_\\varphi)/\\partial(z, \\theta, \\varphi)`
 and the squeeze-film damping matrix, moved to the mass centre — plus the current asperity/adhesion
@@ -47,7 +47,7 @@ from ..progress import progress
 from ..units import G_STANDARD
 from .energy import ENERGY_FIELDS, EnergyAudit
 from .film_modes import FilmModalResult, film_modal_analysis
-from .interface import InterfaceForces, InterfaceModel, InterfaceSolver
+from .interface_forces import InterfaceForces, InterfaceModel, InterfaceSolver
 from .newmark import NewmarkIntegrator, NewmarkParameters, _StepFailed
 from .slider_eom import (RigidSlider, SliderEOM, Suspension, generalized_from_abs_fields, modal_analysis,
                          offtrack_downtrack, pivot_reaction)
@@ -520,7 +520,7 @@ class CoupledSlider:
 
     def _friction_heat_flux(self, f: InterfaceForces | None) -> np.ndarray:
         """:math:`q = \\mu_f (p_{elastic} + p_{asperity}) |U|` (W/m², nodes): the Coulomb friction
-        of :class:`~tfc.dynamics.interface.InterfaceSolver` times the sliding speed (3-DOF: the
+        of :class:`~tfc.dynamics.interface_forces.InterfaceSolver` times the sliding speed (3-DOF: the
         slider has no in-plane motion)."""
         if f is None or self.interface is None:
             return np.zeros(self.grid.shape)

@@ -1,6 +1,6 @@
 """The ``contact-curves`` workflow: asperity contact, adhesion and net-adhesion curves of an interface.
 
-Reads the case's ``[interface]`` table (``tfc.contact.interface.InterfaceParameters``; display units,
+Reads the case's ``[interface]`` table (``tfc.contact.interface_parameters.InterfaceParameters``; display units,
 missing keys from the ``dissertation-table-2.1`` preset, spec §12.1–§12.2), computes for FH on the
 configured range (spacing of the mean surface planes)
 
@@ -126,7 +126,7 @@ def compute_curves(params) -> dict:
 def run_contact_curves_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
                                 out_root: str | Path | None = None) -> WorkflowResult:
     """Run a ``workflow = "contact-curves"`` document and write its run record."""
-    from ..contact.interface import InterfaceParameters
+    from ..contact.interface_parameters import InterfaceParameters
     from ..io.plot_contact import plot_adhesion_curves, plot_adhesion_ranges, plot_contact_curves, \
         plot_net_adhesion
     from ..io.records import RunRecord

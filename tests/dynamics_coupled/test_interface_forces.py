@@ -15,7 +15,7 @@ from tfc.assembly import static_problem
 from tfc.airbearing.steady import StaticAirBearing
 from tfc.contact.asperity import asperity_pressure
 from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
-from tfc.dynamics.interface import InterfaceModel, InterfaceSolver
+from tfc.dynamics.interface_forces import InterfaceModel, InterfaceSolver
 from tfc.dynamics.newmark import NewmarkParameters
 from tfc.dynamics.slider_eom import RigidSlider, Suspension
 from tfc.geometry.grid import ABSGrid
