@@ -1,6 +1,6 @@
-"""Start-up cost of the command line: CPU seconds of ``tfc --version``, ``tfc check`` and ``tfc list``
-against a bare ``import numpy, scipy.sparse`` (issue 14, item 7: ``--version`` and ``check`` at most
-0.3 s CPU, ``list`` at most 2x the bare import).
+"""Start-up cost of the command line: CPU seconds of ``tfc --version``, ``tfc check`` (a built-in case
+and every shipped ``workflows/*.toml``) and ``tfc list`` against a bare ``import numpy, scipy.sparse``
+(issue 14, item 7: ``--version`` and ``check`` at most 0.3 s CPU, ``list`` at most 2x the bare import).
 
 Usage (from the repository root)::
 
@@ -26,8 +26,10 @@ COMMANDS = {
     "bare_import_numpy_scipy_sparse": ["-c", "import numpy, scipy.sparse"],
     "tfc_version": ["-m", "tfc", "--version"],
     "tfc_check_case": ["-m", "tfc", "check", "builtin:femto-tfc"],
-    "tfc_check_workflow": ["-m", "tfc", "check", "workflows/touchdown_femto.toml"],
     "tfc_list": ["-m", "tfc", "list"],
+    # one dry run per shipped workflow file: its case, body parameters and protocol, nothing solved
+    **{f"tfc_check_workflow_{p.stem}": ["-m", "tfc", "check", f"workflows/{p.name}"]
+       for p in sorted((REPO / "workflows").glob("*.toml"))},
 }
 
 

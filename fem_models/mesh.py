@@ -34,13 +34,16 @@ import tempfile
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from skfem import MeshHex
 
 from tfc.errors import ConfigError, Problem
 
 from .body import BodyModel
+
+if TYPE_CHECKING:  # skfem loads with the first mesh: validating a body (check_mesh_memory) stays cheap
+    from skfem import MeshHex
 
 __all__ = ["BodyMesh", "build_mesh", "check_mesh_memory", "axis_nodes", "tensor_mesh", "default_cache_dir"]
 
@@ -105,6 +108,8 @@ def axis_nodes(a: float, b: float, breakpoints, zones, h_max: float, grading: fl
 
 def tensor_mesh(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> MeshHex:
     """Tensor-product :class:`skfem.MeshHex` with the six named box boundaries and ``sides``."""
+    from skfem import MeshHex
+
     m = MeshHex.init_tensor(np.asarray(x, float), np.asarray(y, float), np.asarray(z, float))
     bf = m.boundary_facets()
     mid = m.p[:, m.facets[:, bf]].mean(axis=1)

@@ -167,6 +167,26 @@ def test_start_up_imports_only_what_the_command_needs(args, absent):
     assert r.stdout.strip().splitlines()[-1] == "[]"
 
 
+#: What a workflow's dry run must not import: the solvers, the FE mesh machinery and plotting
+#: (reading a PROTOCOL and validating a [body]'s parameters needs none of them).
+_WORKFLOW_CHECK_ABSENT = ["scipy.sparse", "scipy.interpolate", "scipy.special", "skfem", "matplotlib",
+                          "tfc.coupling.loop", "tfc.airbearing.steady", "tfc.dynamics.film_modes",
+                          "threadpoolctl"]
+
+
+@pytest.mark.parametrize("path", sorted(p.relative_to(REPO).as_posix() for p in (REPO / "workflows").glob("*.toml")))
+def test_workflow_check_imports_no_solver(path):
+    """``tfc check WF.toml`` of every shipped workflow validates its case, body and protocol
+    without importing what only a run needs (benchmarks/startup.py: at most 0.3 s CPU)."""
+    code = ("import sys, contextlib, io\nfrom tfc.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    rc = main(['check', %r])\n"
+            "print(rc, sorted(m for m in %r if m in sys.modules))" % (path, _WORKFLOW_CHECK_ABSENT))
+    r = _python(code)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "0 []"
+
+
 def test_tfc_reexports_are_lazy():
     r = _python("import sys, tfc\nprint('tfc.api' in sys.modules)\nf = tfc.touchdown\n"
                 "print('tfc.api' in sys.modules, f.__module__, 'touchdown' in dir(tfc))")

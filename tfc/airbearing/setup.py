@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -17,7 +17,9 @@ from ..geometry.grid import ABSGrid
 from .conditions import Attitude, OperatingConditions, SuspensionLoad
 from .gridgen import adapted_grid, graded_grid
 from .results import StaticResult
-from .steady import StaticAirBearing
+
+if TYPE_CHECKING:  # the sparse Reynolds solver loads with the first solver: a StaticProblem stays cheap (tfc check)
+    from .steady import StaticAirBearing
 
 log = logging.getLogger(__name__)
 
@@ -98,6 +100,8 @@ def make_air_bearing(pb: StaticProblem, grid: ABSGrid) -> StaticAirBearing:
 
         return ContactAwareAirBearing(pb.slider, grid, pb.conditions, pb.slip_model, interface=pb.interface,
                                       face_model=pb.face_model, n_sub=pb.n_sub, shear_moment=pb.shear_moment)
+    from .steady import StaticAirBearing
+
     return StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model, face_model=pb.face_model, n_sub=pb.n_sub,
                             shear_moment=pb.shear_moment)
 

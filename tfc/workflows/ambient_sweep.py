@@ -32,21 +32,23 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from ..config.loader import validate_table
 from ..config.schema import Field as F, Section
 from ..coupling.continuation import PowerPath
-from ..coupling.loop import TFCPoint
 from ..assembly import coupled_loop, fe_body
 from ..errors import ConvergenceError, CrashError
 from ..progress import progress
 from .base import WORKFLOWS, WorkflowResult
 from .cases import workflow_case
 from .outputs import write_point_fields
+
+if TYPE_CHECKING:  # matplotlib and the coupled loop load when the workflow runs: reading its PROTOCOL stays cheap
+    from matplotlib.figure import Figure
+    from ..coupling.loop import TFCPoint
 
 log = logging.getLogger(__name__)
 
@@ -189,6 +191,8 @@ def plot_ambient_sweep(rows: list[dict]) -> Figure:
     """Transducer FH, its parts, the transducer protrusion and the heater temperature vs ambient."""
     ok = [r for r in rows if r.get("status") == "ok"]
     powers = sorted({r["power_mW"] for r in ok})
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(18.0, 4.2))
     axes = [fig.add_subplot(1, 4, k + 1) for k in range(4)]
 

@@ -19,16 +19,14 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from ..config.loader import validate_table
 from ..config.schema import Field as F, Section
 from ..coupling.continuation import PowerPath, PowerUnreachableError
 from ..assembly import coupled_loop
-from ..coupling.loop import CoupledTFC
 from ..errors import ConfigError, ConvergenceError, Problem
 from ..heat import HeatOptions
 from ..progress import progress
@@ -37,6 +35,10 @@ from .cases import workflow_case
 from .coupled_outputs import (columns, comparison_extras, efficiency_figure, grid_summary, run_title,
                               warn_unresolved, write_grid_checks)
 from .outputs import write_point_fields
+
+if TYPE_CHECKING:  # matplotlib and the coupled loop load when the workflow runs: reading its PROTOCOL stays cheap
+    from matplotlib.figure import Figure
+    from ..coupling.loop import CoupledTFC
 
 log = logging.getLogger(__name__)
 
@@ -304,6 +306,8 @@ def plot_comparison(curves: dict[tuple[str, float], list[dict]], names: list[str
     """Transducer FH vs power per model (top) and ΔFH to the baseline (bottom), one column per
     ambient temperature; marker and line style per model."""
     temps = sorted({T for _, T in curves})
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(5.2 * len(temps), 7.0))
     for k, T in enumerate(temps):
         ax = fig.add_subplot(2, len(temps), k + 1)

@@ -4,14 +4,15 @@ estimates of :mod:`tfc.coupling.resolution`, the report figures of :mod:`tfc.io.
 from __future__ import annotations
 
 import logging
-from typing import Any, Iterable, Sequence
+from typing import TYPE_CHECKING, Any, Iterable, Sequence
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from ..coupling.loop import ROW_COLUMNS
 from ..coupling.metrics import CURVE_COLUMNS, POINT_COLUMNS, curve_metrics, point_metrics
 from ..coupling.resolution import GridCheck, difference_error, estimates_table, summary_line
+
+if TYPE_CHECKING:  # matplotlib loads when a figure is drawn: reading the PROTOCOL (tfc check) stays cheap
+    from matplotlib.figure import Figure
 
 log = logging.getLogger(__name__)
 
@@ -56,9 +57,14 @@ def metric_rows(model, points: Iterable[Any]) -> list[dict[str, Any]]:
     return curve_metrics(metric_row(model, p) for p in points)
 
 
-def columns(rows: Sequence[dict[str, Any]], first: Sequence[str] = ROW_COLUMNS) -> list[str]:
-    """Column order of a metrics table: ``first``, the point metrics, the POI spacings, the
-    curve metrics, then anything else the rows carry."""
+def columns(rows: Sequence[dict[str, Any]], first: Sequence[str] | None = None) -> list[str]:
+    """Column order of a metrics table: ``first`` (default the loop's
+    :data:`tfc.coupling.loop.ROW_COLUMNS`), the point metrics, the POI spacings, the curve
+    metrics, then anything else the rows carry."""
+    if first is None:
+        from ..coupling.loop import ROW_COLUMNS  # the loop (sparse solvers) loads when a table is written
+
+        first = ROW_COLUMNS
     cols = list(first) + [c for c in POINT_COLUMNS if c not in first]
     extra = [k for r in rows for k in r if k not in cols]
     pois = list(dict.fromkeys(k for k in extra if k.startswith("spacing_")))
@@ -134,6 +140,8 @@ def touchdown_grid_check(check: GridCheck | None, outcome, rows: Sequence[dict[s
 def efficiency_figure(curves: dict[str, list[dict[str, Any]]], title: str = "") -> Figure:
     """Actuation efficiencies against power, one line style per curve: d(protrusion)/dP at the
     peak and at the transducer, −d(FH)/dP (left) and the back-off ratio ΔFH/Δprotrusion (right)."""
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(11.0, 4.4))
     ax, bx = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     markers = "osD^v<>ph*"

@@ -2,12 +2,14 @@
 the disk track of the dynamics runs."""
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from ..io.abs_fields import abs_mesh
+
+if TYPE_CHECKING:  # matplotlib loads when a figure is drawn: reading the PROTOCOL (tfc check) stays cheap
+    from matplotlib.figure import Figure
 
 ZERO_C = 273.15
 
@@ -75,6 +77,8 @@ def plot_touchdown_curve(outcome) -> Figure:
     """Transducer FH and minimum spacing against heater power, touch-down marked."""
     rows = outcome.rows()
     P = np.array([r["power_mW"] for r in rows])
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(7.0, 4.5))
     ax = fig.add_subplot(1, 1, 1)
     ax.plot(P, [r["fh_transducer_nm"] for r in rows], "o-", label="transducer FH")

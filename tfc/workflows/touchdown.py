@@ -17,14 +17,13 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..config.loader import validate_table
 from ..config.schema import ON_FAILURE, Field as F, Section
 from ..coupling.continuation import PathValues, PowerPath, PowerUnreachableError
-from ..coupling.loop import CoupledTFC, TFCPoint
 from ..assembly import coupled_loop
 from ..coupling.touchdown import find_touchdown, predict_crossing
 from ..errors import ConfigError, Problem
@@ -35,6 +34,9 @@ from ..coupling.resolution import GridCheck
 from .coupled_outputs import (columns, efficiency_figure, metric_row, metric_rows, run_title,
                               touchdown_grid_check, write_grid_checks)
 from .outputs import write_point_fields, plot_touchdown_curve
+
+if TYPE_CHECKING:  # the coupled loop (air bearing, sparse solvers) loads when the workflow runs:
+    from ..coupling.loop import CoupledTFC, TFCPoint  # reading the PROTOCOL (tfc check) stays cheap
 
 log = logging.getLogger(__name__)
 
