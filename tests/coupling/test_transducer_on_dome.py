@@ -56,8 +56,12 @@ def test_transducer_is_the_close_point_near_touchdown(case_name, body_name, n):
     assert abs(loc["min_spacing_x_mm"] * 1e-3 - tr.x) <= 8e-6
     assert abs(loc["min_spacing_y_mm"] * 1e-3 - tr.y) <= 8e-6
     # ... because the dome peaks there
+    # (within 3 µm, or one FE node spacing where the nodes are coarser: the peak is a node)
     xp, yp = dome_peak(td, case)
-    assert abs(xp - tr.x) <= 3e-6 and abs(yp - tr.y) <= 3e-6
+    bm = td.body.body_mesh
+    dx, dy = (float(np.max(np.diff(c)[max(0, k - 1):k + 1])) for c, k in
+              ((bm.x, int(np.searchsorted(bm.x, tr.x))), (bm.y, int(np.searchsorted(bm.y, tr.y)))))
+    assert abs(xp - tr.x) <= max(3e-6, dx) + 1e-12 and abs(yp - tr.y) <= max(3e-6, dy) + 1e-12
 
     # flying protrusion efficiency and heater rise at touch-down in the published ranges
     P_mW = td.power * 1e3
