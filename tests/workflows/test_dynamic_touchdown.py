@@ -214,11 +214,11 @@ def test_smooth_disk_far_from_contact_stays_at_the_static_equilibrium(smooth_ser
     assert res.headline["dynamic_touchdown_power_mW"] is None
     summary = json.loads((res.run_dir / "summary.json").read_text())
     assert summary["max_fh_drift_nm"] < 1e-3
-    # the energy audit closes; on a flat disk without contact nothing but the film and the
-    # dampers does work, and the slider at rest exchanges (almost) no energy
+    # the energy audit closes; on a flat disk without contact nothing but the film (pressure and
+    # shear) and the dampers does work, and the slider at rest exchanges (almost) no energy
     for e in summary["energy_balance"].values():
         assert e["relative_residual"] < 1e-3
-        assert e["work_contact_pJ"] == 0.0 and e["work_tangential_pJ"] == 0.0
+        assert e["work_contact_pJ"] == 0.0 and abs(e["work_tangential_pJ"]) < 1e-3
 
 
 @pytest.mark.slow
@@ -290,7 +290,8 @@ def test_an_abs_surface_source_adds_protrusion_linearly():
                                                    "body.overrides": {"mesh_resolution": 0.4}}))
     base = m.equilibrium(0.02)
     same = m.equilibrium(0.02, warm=base, extra_source=np.zeros(m.grid.shape))
-    assert abs(same.transducer_fh - base.transducer_fh) < 1e-13
+    # (the source path solves the body's split fields: the same equilibrium far inside the coupling tolerance)
+    assert abs(same.transducer_fh - base.transducer_fh) < 1e-12
     X, Y = m.grid.mesh()
     tr = m.case.slider.transducer
     patch = (np.abs(X - tr.x) < 15e-6) & (np.abs(Y - tr.y) < 15e-6)

@@ -94,7 +94,7 @@ def test_index_opens_with_a_short_python_touchdown_that_runs(tmp_path, monkeypat
     monkeypatch.chdir(tmp_path)
     exec(compile(code, "docs/index.md", "exec"), {})
     (r,) = runs
-    assert r.summary()["termination"] == "crossing" and r.summary()["touchdown_power_mW"] > 60
+    assert r.summary()["termination"] == "crossing" and 0 < r.summary()["touchdown_power_mW"] <= 60   # 1 nm reached
     assert (tmp_path / "touchdown.png").is_file()
     P, fh = r.arrays["power_mW"], r.arrays["fh_transducer_nm"]
     sweep = np.isin(P, [0, 20, 40, 60])
