@@ -19,7 +19,8 @@ Adding a workflow
    physics objects with :mod:`tfc.assembly` (``static_problem``, ``coupled_loop``, ``fe_body``,
    ``dynamics_run``, ...), writes a :class:`tfc.io.records.RunRecord` of kind ``<kind>`` and
    returns the run directory and its headline (display units, unit in every key); register it at
-   the end of the module: ``WORKFLOWS.add("<kind>", run_<kind>_workflow, summary=..., citation=...)``.
+   the end of the module: ``WORKFLOWS.add("<kind>", run_<kind>_workflow)`` (its summary and
+   citation are declared once, in step 3).
 2. Declare its ``[<kind>]`` table as a ``PROTOCOL`` :class:`tfc.config.schema.Section` and list
    the kind in :mod:`tfc.workflows.validate` (``_PROTOCOL_SECTIONS``; ``_CASE_KINDS`` /
    ``_BODY_KINDS`` when it runs on a case / solves the FE body), so ``tfc check`` validates it

@@ -226,6 +226,5 @@ def plot_ambient_sweep(rows: list[dict]) -> Figure:
     return fig
 
 
-WORKFLOWS.add("ambient-sweep", run_ambient_sweep_workflow, summary="transducer FH, protrusion and temperatures vs "
-              "the drive's ambient temperature at 0 mW and the heater powers, split into air properties, "
-              "ambient expansion and heater", citation="spec §7.7, §7.9, §13")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("ambient-sweep", run_ambient_sweep_workflow)

@@ -338,5 +338,5 @@ def plot_comparison(curves: dict[tuple[str, float], list[dict]], names: list[str
     return fig
 
 
-WORKFLOWS.add("compare-heat-models", run_compare_workflow, summary="Zhang / Chen / Ju / Zhou models × powers × "
-              "ambient temperatures on the coupled loop, up to touch-down", citation="spec §7, §12.7")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("compare-heat-models", run_compare_workflow)

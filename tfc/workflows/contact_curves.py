@@ -190,6 +190,5 @@ def run_contact_curves_workflow(doc: Mapping[str, Any], *, base_dir: str | Path 
     return WorkflowResult(rec.path, headline)
 
 
-WORKFLOWS.add("contact-curves", run_contact_curves_workflow,
-              summary="asperity contact, adhesion and net-adhesion curves of the case's interface",
-              citation="spec §3, §5, §12.1–§12.2")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("contact-curves", run_contact_curves_workflow)

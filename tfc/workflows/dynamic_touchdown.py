@@ -726,5 +726,5 @@ def _cell(v):
     return "" if v is None else v
 
 
-WORKFLOWS.add(NAME, run_dynamic_touchdown_workflow, summary="heater-power sweep of partial-contact dynamics on "
-              "the coupled protrusion: dynamic vs static touch-down power", citation="spec §8.1–§8.4, §9")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add(NAME, run_dynamic_touchdown_workflow)

@@ -32,7 +32,6 @@ from .base import WORKFLOWS, WorkflowResult
 
 log = logging.getLogger(__name__)
 
-SUMMARY = "partial-contact slider dynamics with thermal protrusion from a workflow TOML (spec §8.4, §9)"
 
 # history key -> (label, display factor, dB reference in SI², tag)
 _SPECTRA = {
@@ -187,8 +186,8 @@ def _write_outputs(rec, setup, slider, res, out, extras, plot_histories, plot_sp
     return headline
 
 
-WORKFLOWS.add("dynamics", run_dynamics_workflow, summary=SUMMARY,
-              citation="spec §8.4, §9 (coupled partial-contact slider dynamics)")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("dynamics", run_dynamics_workflow)
 
 
 def _air_bearing_modes(slider) -> dict:

@@ -138,5 +138,5 @@ def readme_text(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-WORKFLOWS.add("export-protrusion", run_export_workflow, summary="converged protrusion profiles at given powers "
-              "(CSV, NPZ, VTU, CML user-defined geometry)", citation="spec §8.1, §7.9")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("export-protrusion", run_export_workflow)

@@ -252,6 +252,5 @@ def _verify(case, make_body, result, target, power: float, tol: Mapping[str, flo
     return {"metrics": metrics, "map": prot, "flying": flying}
 
 
-WORKFLOWS.add("fit-body", run_fit_body_workflow,
-              summary="fit body parameters to a target protrusion map (ANSYS, measured, or tfc)",
-              citation="issue 12; docs/fem.md (Calibration)")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("fit-body", run_fit_body_workflow)

@@ -321,7 +321,5 @@ def _write_vtu_series(rec, fields: dict) -> None:
                    "  <Collection>\n" + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")
 
 
-WORKFLOWS.add("heater-response", run_heater_response,
-              summary="heater transient: temperature, protrusion and FH vs time after a power step, pulse "
-                      "train or sine sweep; settle times, frequency response, VTU time series",
-              citation="spec §7.8, §8.1, §13; docs/heater_response.md")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("heater-response", run_heater_response)

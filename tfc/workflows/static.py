@@ -128,5 +128,5 @@ def _scan_roots(rec, pb, ab, result, h_values):
     return scan
 
 
-WORKFLOWS.add("static", run_static_workflow, summary="static flying attitude of a case",
-              citation="spec §6.6")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("static", run_static_workflow)

@@ -231,5 +231,5 @@ def run_thermal_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
     return WorkflowResult(rec.path, summary)
 
 
-WORKFLOWS.add("thermal", run_thermal_workflow, summary="FE slider body: temperature and thermal protrusion at "
-              "a heater power", citation="spec §7.8, §7.9, §13")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("thermal", run_thermal_workflow)

@@ -317,5 +317,5 @@ def run_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=No
     return WorkflowResult(rec.path, head)
 
 
-WORKFLOWS.add("touchdown", run_touchdown_workflow, summary="heater-power sweep of the coupled TFC loop and "
-              "touch-down power search", citation="spec §8.1, §8.2")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("touchdown", run_touchdown_workflow)

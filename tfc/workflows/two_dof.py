@@ -25,7 +25,6 @@ from .base import WORKFLOWS, WorkflowResult
 
 log = logging.getLogger(__name__)
 
-SUMMARY = "run the Ono–Yamane 2-DOF contact-slider model from a workflow TOML (spec §11)"
 
 # signal -> (label, SI-to-display factor, dB reference in SI², dB label)
 _SPECTRA = {
@@ -186,5 +185,5 @@ def _equilibria_outputs(rec, setup, res) -> dict:
                                                        for d in (-DEFAULT_PITCH_SPAN, DEFAULT_PITCH_SPAN)]}}
 
 
-WORKFLOWS.add("two-dof", run_two_dof_workflow, summary=SUMMARY,
-              citation="spec §11 (Ono–Yamane 2-DOF model, Table 6.2)")
+# summary and citation: tfc.workflows.builtin.BUILTIN_WORKFLOWS (listed without importing this module)
+WORKFLOWS.add("two-dof", run_two_dof_workflow)
