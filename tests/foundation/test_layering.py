@@ -50,12 +50,10 @@ def _within(module: str, package: str) -> bool:
     return module == package or module.startswith(package + ".")
 
 
-#: known breaches, each with the work that removes it
-PENDING = {("tfc.io.report", "tfc.workflows.base"): "the run report's citations read the workflow registry "
-           "(issue #14 item 6 moves the citations into the run record)",
-           ("tfc.workflows.dynamic_touchdown", "tfc.sweep"): "the dynamic touch-down runs its powers through the "
-           "sweep engines (serial, pool, Dask); the engines, which know no workflow at import, are to move below "
-           "the workflows"}
+#: known breaches, each with the work that removes it (none left: the run record takes the job's citation
+#: as an argument, :func:`tfc.workflows.base.run_record`; the engines that run workflow documents live in
+#: :mod:`tfc.workflows.engines`, below the sweeps and the dynamic touch-down that use them)
+PENDING: dict[tuple[str, str], str] = {}
 
 
 def _layer(module: str) -> int | None:

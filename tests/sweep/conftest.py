@@ -11,7 +11,7 @@ WF_PATH = HERE / "_wf.py"
 REPO = HERE.parents[1]
 
 # register "test-wedge" in this process the same way workers do (by file path)
-from tfc.sweep.spec import import_plugins  # noqa: E402
+from tfc.workflows.plugins import import_plugins  # noqa: E402
 
 import_plugins([str(WF_PATH)])
 

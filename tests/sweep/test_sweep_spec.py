@@ -8,7 +8,7 @@ import pytest
 
 from tfc.errors import ConfigError
 from tfc.sweep import load_sweep, make_engine, read_netcdf
-from tfc.sweep.spec import import_plugins
+from tfc.workflows.plugins import import_plugins
 from tfc.sweep.table import flatten, write_netcdf
 
 

@@ -89,6 +89,7 @@ class RunRecord:
         self.error: str | None = None
         self.extra: dict[str, Any] = {}
         self.report = True   # write report.html at finish (tfc.io.report)
+        self.citation: str | None = None   # the job's own reference (citations.txt, the report)
         # (status, error) a run that ended without an exception reports instead of "ok" (e.g. a
         # sweep whose every case failed)
         self.outcome: tuple[str, str] | None = None
@@ -96,8 +97,11 @@ class RunRecord:
     # ---- creation ------------------------------------------------------------------------
     @classmethod
     def create(cls, kind: str, config: Mapping[str, Any], out_root: str | os.PathLike | None = None,
-               base_dir: str | os.PathLike | None = None) -> "RunRecord":
+               base_dir: str | os.PathLike | None = None, citation: str | None = None) -> "RunRecord":
         """Make a fresh run directory ``<root>/<kind>-<UTC>-<hash8>`` (never an existing one).
+
+        ``citation`` is the job's own reference, first in ``citations.txt`` and the report (a
+        workflow's comes from its registry entry: :func:`tfc.workflows.base.run_record`).
 
         The hash covers the configuration and the content of every file it references
         (:func:`tfc.io.inputs.content_hash`; relative paths resolve against ``base_dir``, default
@@ -121,6 +125,7 @@ class RunRecord:
         else:  # pragma: no cover - 1000 runs in the same microsecond
             raise FileExistsError(f"could not create a fresh run directory under {root}")
         rec = cls(path, kind, config, chash)
+        rec.citation = citation
         if digests:
             rec.extra["inputs"] = digests
         rec._write_config()
@@ -229,7 +234,7 @@ class RunRecord:
         from .report import citations_for
 
         try:
-            text = "\n".join(citations_for(self.kind, self.config or {})) + "\n"
+            text = "\n".join(citations_for(self.kind, self.config or {}, self.citation)) + "\n"
         except Exception as exc:  # noqa: BLE001 - the run's results come first
             log.warning("citations.txt of %s not written: %s: %s", self.path, type(exc).__name__, exc)
             return
@@ -242,7 +247,7 @@ class RunRecord:
 
         self.files.append("report.html")
         try:
-            text = render_report(self.path, self.manifest(), self.config)
+            text = render_report(self.path, self.manifest(), self.config, job_citation=self.citation)
             with atomic_write(self.path / "report.html") as fh:
                 fh.write(text)
         except Exception as exc:  # noqa: BLE001 - see docstring

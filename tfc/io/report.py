@@ -121,19 +121,16 @@ MODEL_KEYS: dict[str, tuple[tuple[str, str], ...]] = {
 }
 
 
-def citations_for(kind: str, config: Mapping[str, Any]) -> list[str]:
-    """The citations of a run (``citations.txt``, the report): the job's registry entry and every
+def citations_for(kind: str, config: Mapping[str, Any], job_citation: str | None = None) -> list[str]:
+    """The citations of a run (``citations.txt``, the report): the job's own (``job_citation``, from
+    the workflow registry: the caller passes it, so the run record knows no workflow) and every
     registered model its resolved settings name (heat, slip, contact, adhesion, mean-free-path law,
     body model; a list of models, as compare-heat-models gives, names each)."""
     from ..config.schema import resolve_ref
 
     out: list[str] = []
-    from ..workflows.base import WORKFLOWS
-
-    if kind in WORKFLOWS:
-        e = WORKFLOWS.entry(kind)
-        if e.citation:
-            out.append(f"{kind}: {e.citation}")
+    if job_citation:
+        out.append(f"{kind}: {job_citation}")
     seen: list[tuple[str, str]] = []
 
     def note(key: str, value: Any) -> None:
@@ -171,8 +168,9 @@ def _headline_first(name: str) -> tuple[int, str]:
 
 
 def render_report(run_dir: str | Path, manifest: Mapping[str, Any], config: Mapping[str, Any] | None = None,
-                  citations: Sequence[str] = ()) -> str:
-    """The HTML text of a run's report (see module docstring)."""
+                  citations: Sequence[str] = (), job_citation: str | None = None) -> str:
+    """The HTML text of a run's report (see module docstring); ``citations`` default to
+    :func:`citations_for` of the config with the job's ``job_citation``."""
     run = Path(run_dir)
     files = [f for f in manifest.get("files", []) if (run / f).is_file()]
     kind = str(manifest.get("kind", "run"))
@@ -205,7 +203,7 @@ def render_report(run_dir: str | Path, manifest: Mapping[str, Any], config: Mapp
     cfg = run / "config.toml"
     if cfg.is_file():
         parts.append(f"<h2>Settings</h2><pre>{html.escape(cfg.read_text())}</pre>")
-    cites = list(citations) or (citations_for(kind, config) if config is not None else [])
+    cites = list(citations) or (citations_for(kind, config, job_citation) if config is not None else [])
     if cites:
         parts.append("<h2>Citations</h2><ul>" + "".join(f"<li>{html.escape(c)}</li>" for c in cites) + "</ul>")
     parts.append(f"<h2>Manifest</h2><pre>{html.escape(json.dumps(manifest, indent=2, default=str))}</pre>")

@@ -11,7 +11,7 @@ missing. The sweep's own run record holds a table (CSV, netCDF-3, JSON) and comp
 >>> res.counts, res.column("touchdown_power_mW")
 """
 from .core import SweepResult, run_sweep
-from .engines import ENGINES, make_engine
+from ..workflows.engines import ENGINES, make_engine
 from .spec import Axis, Dimension, SweepPoint, SweepSpec, load_sweep
 from .table import read_netcdf
 

@@ -12,10 +12,10 @@ from typing import Any, Mapping
 from ..io.records import DEFAULT_ROOT, RunRecord
 from ..progress import progress
 from . import table as tbl
-from .engines import make_engine
+from ..workflows.engines import make_engine
 from .plots import comparison_figures, numeric_columns
 from .spec import SweepSpec, load_sweep, value_text
-from .worker import make_task, read_cache_entry
+from ..workflows.worker import make_task, read_cache_entry
 
 log = logging.getLogger(__name__)
 

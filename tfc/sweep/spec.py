@@ -27,17 +27,13 @@ is the base workflow document with the case's values applied by
 from __future__ import annotations
 
 import copy
-import hashlib
-import importlib
-import importlib.util
 import itertools
 import json
 import logging
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 from ..config.schema import Field as _F, Section as _Section
 from ..toml_io import read_toml
@@ -45,6 +41,7 @@ from ..errors import ConfigError, Problem
 from ..io.inputs import content_hash
 from ..registry import did_you_mean
 from ..workflows.base import apply_overrides, check_workflow_doc, load_workflow
+from ..workflows.plugins import import_plugins, load_builtin_workflows, resolve_import
 
 log = logging.getLogger(__name__)
 
@@ -557,56 +554,6 @@ def _preflight_protocol_fields(base: dict, base_dir: Path | None, axes: list[Axi
                 break
 
 
-# ---- plugin imports --------------------------------------------------------------------------
-
-def load_builtin_workflows() -> None:
-    """Import ``tfc.workflows.builtin`` (it registers every built-in workflow kind).
-
-    A failure there is logged, not raised, so that sweeps of plugin workflows still run; a
-    sweep of a built-in kind that failed to register then reports it as an unknown workflow.
-    """
-    try:
-        importlib.import_module("tfc.workflows.builtin")
-    except Exception as exc:  # noqa: BLE001 - any error in another module's import
-        log.warning("built-in workflows could not be loaded: %s: %s", type(exc).__name__, exc)
-
-
-
-def resolve_import(item: str, sdir: Path) -> str:
-    """A ``.py`` file path (relative to the sweep file) becomes absolute; a module name stays."""
-    if item.endswith(".py") or "/" in item or "\\" in item:
-        return str((sdir / item).resolve())
-    return item
-
-
-def import_plugins(specs: Sequence[str]) -> None:
-    """Import plugin modules (names or absolute ``.py`` paths); each is imported once per process.
-
-    Plugins typically register workflows in :data:`tfc.workflows.base.WORKFLOWS`, so this runs
-    in the sweep's process and again in every worker before its first case.
-    """
-    for spec in specs:
-        if spec.endswith(".py") or "/" in spec or "\\" in spec:
-            path = Path(spec)
-            modname = "tfc_sweep_plugin_" + hashlib.sha1(str(path).encode()).hexdigest()[:12]
-            if modname in sys.modules:
-                continue
-            if not path.is_file():
-                raise FileNotFoundError(spec)
-            mspec = importlib.util.spec_from_file_location(modname, path)
-            if mspec is None or mspec.loader is None:
-                raise ImportError(f"cannot load {spec}")
-            mod = importlib.util.module_from_spec(mspec)
-            sys.modules[modname] = mod
-            try:
-                mspec.loader.exec_module(mod)
-            except BaseException:
-                del sys.modules[modname]
-                raise
-        else:
-            importlib.import_module(spec)
-
-
 def value_text(v: Any) -> Any:
     """An axis value as a table cell: scalars as they are, lists/tables as compact JSON."""
     if v is None or isinstance(v, (bool, int, float, str)):
@@ -614,6 +561,4 @@ def value_text(v: Any) -> Any:
     return json.dumps(v, sort_keys=True, separators=(",", ":"), default=str)
 
 
-__all__ = ["Axis", "Dimension", "SweepPoint", "SweepSpec", "load_sweep", "import_plugins",
-           "load_builtin_workflows",
-           "resolve_import", "value_text"]
+__all__ = ["Axis", "Dimension", "SweepPoint", "SweepSpec", "load_sweep", "value_text"]

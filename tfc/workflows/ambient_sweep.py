@@ -108,7 +108,7 @@ def split_parts(qa0: dict, qa: dict, qb: dict, qc: dict) -> dict[str, float]:
 
 def run_ambient_sweep_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None) -> WorkflowResult:
     """Workflow runner (``workflow = "ambient-sweep"``)."""
-    from ..io.records import RunRecord
+    from .base import run_record
 
     disp, proto = validate_table(PROTOCOL, doc.get("ambient_sweep", {}))
     overrides = dict(doc.get("overrides") or {})
@@ -125,7 +125,7 @@ def run_ambient_sweep_workflow(doc: dict, *, base_dir: Path = Path("."), out_roo
     rows: list[dict[str, Any]] = []
     points: dict[tuple[str, float, float], TFCPoint] = {}
     n_total = len(cases) + len(temps) * len(powers)
-    with RunRecord.create("ambient-sweep", config, out_root) as rec:
+    with run_record("ambient-sweep", config, out_root) as rec:
         with rec.stage("setup"):
             body0 = fe_body(base_case)
         with progress("ambient sweep", total=n_total, logger=log) as bar:

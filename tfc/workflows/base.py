@@ -40,6 +40,17 @@ class WorkflowResult:
 Runner = Callable[..., WorkflowResult]
 
 
+def run_record(kind: str, config: Mapping[str, Any], out_root: str | Path | None = None,
+               base_dir: str | Path | None = None):
+    """A fresh :class:`tfc.io.records.RunRecord` of workflow ``kind``, carrying the kind's citation
+    from :data:`WORKFLOWS` (``citations.txt``, the report): the record is told the registry data, it
+    does not read the registry (``tests/foundation/test_layering.py``)."""
+    from ..io.records import RunRecord
+
+    citation = WORKFLOWS.entry(kind).citation if kind in WORKFLOWS else None
+    return RunRecord.create(kind, config, out_root, base_dir=base_dir, citation=citation)
+
+
 def load_workflow(path: str | Path) -> tuple[dict[str, Any], Path]:
     """Read a workflow TOML; returns ``(document, base_dir)`` (``base_dir`` resolves relative paths)."""
     path = Path(path)

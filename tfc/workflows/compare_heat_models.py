@@ -170,7 +170,7 @@ def run_model(model: CoupledTFC, opts: HeatOptions, proto) -> dict[str, Any]:
 
 
 def run_compare_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None) -> WorkflowResult:
-    from ..io.records import RunRecord
+    from .base import run_record
 
     table = dict(doc.get("compare_heat_models", {}))
     disp, proto = validate_table(PROTOCOL, {k: v for k, v in table.items() if k != "models"})
@@ -188,7 +188,7 @@ def run_compare_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None
     runs: dict[tuple[str, float], dict[str, Any]] = {}
     models_by_T: dict[float, CoupledTFC] = {}
     tr = first.slider.transducer
-    with RunRecord.create("compare-heat-models", config, out_root, base_dir=first.base_dir) as rec:
+    with run_record("compare-heat-models", config, out_root, base_dir=first.base_dir) as rec:
         with progress("heat-model comparison", total=len(models) * len(cases), logger=log) as bar:
             for T, case in cases.items():
                 with rec.stage("setup"):

@@ -129,7 +129,7 @@ def run_contact_curves_workflow(doc: Mapping[str, Any], *, base_dir: str | Path 
     from ..contact.interface_parameters import InterfaceParameters
     from ..io.plot_contact import plot_adhesion_curves, plot_adhesion_ranges, plot_contact_curves, \
         plot_net_adhesion
-    from ..io.records import RunRecord
+    from .base import run_record
 
     src = doc.get("case")
     if not isinstance(src, str) or not src:
@@ -139,7 +139,7 @@ def run_contact_curves_workflow(doc: Mapping[str, Any], *, base_dir: str | Path 
     table = read_interface_table(src, dict(doc.get("overrides") or {}))
     params = InterfaceParameters.from_dict(table)
     config = {"workflow": "contact-curves", "case": doc.get("case"), "interface": params.display}
-    with RunRecord.create("contact-curves", config=config, out_root=out_root) as rec:
+    with run_record("contact-curves", config=config, out_root=out_root) as rec:
         with rec.stage("curves"):
             c = compute_curves(params)
         fh_nm = c["fh"] * 1e9

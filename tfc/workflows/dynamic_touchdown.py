@@ -15,7 +15,7 @@ For each heater power P of ``powers_mW``
 3. the per-power observables (:func:`power_observables`) are computed from the time histories.
 
 The powers' dynamic runs are independent and go through the sweep engines (``engine =
-"serial" | "process" | "dask"``, :mod:`tfc.sweep.engines`); each writes its own ``dynamics`` run
+"serial" | "process" | "dask"``, :mod:`tfc.workflows.engines`); each writes its own ``dynamics`` run
 record below ``<run>/powers/``.
 
 Dynamic touch-down rule (:func:`rise_power`, the experimenters' "rise above the flying
@@ -498,12 +498,12 @@ def run_dynamic_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out
     """Workflow runner (``workflow = "dynamic-touchdown"``): writes a run record, returns the headline."""
     from ..coupling.continuation import PowerPath, PowerUnreachableError
     from ..assembly import coupled_loop
-    from ..io.records import RunRecord
+    from .base import run_record
     from .touchdown import run_touchdown
 
     p = plan(doc, base_dir)
     config = {"workflow": NAME, "case": p.case.resolved(), TABLE: {**p.display, "dynamics": p.setup.resolved}}
-    with RunRecord.create(NAME, config, out_root, base_dir=p.case.base_dir) as rec:
+    with run_record(NAME, config, out_root, base_dir=p.case.base_dir) as rec:
         with rec.stage("setup"):
             model = coupled_loop(p.case, grid=(p.setup.grid_nx, p.setup.grid_ny))
         with rec.stage("static"):
@@ -535,8 +535,8 @@ def _dynamic_runs(rec, p: Plan, points: Mapping[float, Any], tag: str) -> dict[f
     returns the engine outcomes by power (``status``, ``run_dir``, ``error``)."""
     from ..io.records import config_hash
     from ..progress import progress
-    from ..sweep.engines import make_engine
-    from ..sweep.worker import make_task
+    from .engines import make_engine
+    from .worker import make_task
     from .outputs import point_arrays
 
     tasks, by_id = [], {}

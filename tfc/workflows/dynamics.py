@@ -53,7 +53,7 @@ def run_dynamics_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
                           out_root: str | Path | None = None) -> WorkflowResult:
     """Run a ``workflow = "dynamics"`` document and write its run record."""
     from ..io.plot_dynamics import plot_histories, plot_spectra
-    from ..io.records import RunRecord
+    from .base import run_record
 
     # validate everything that needs no solve before the record is created
     from ..assembly import operating_conditions
@@ -72,7 +72,7 @@ def run_dynamics_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
     for key in ("name", "description", "overrides"):
         if key in doc:
             config[key] = doc[key]
-    with RunRecord.create("dynamics", config, out_root=out_root) as rec:
+    with run_record("dynamics", config, out_root=out_root) as rec:
         with rec.stage("setup"):
             case, setup, slider, res, extras = dynamics_run(doc, base_dir)
             q0 = np.zeros(setup.dof)

@@ -58,7 +58,7 @@ def usergeom_text(point, window, nx: int, ny: int) -> str:
 
 
 def run_export_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None) -> WorkflowResult:
-    from ..io.records import RunRecord
+    from .base import run_record
 
     case = workflow_case(doc, Path(base_dir))
     disp, proto = validate_table(PROTOCOL, doc.get("export_protrusion", {}))
@@ -66,7 +66,7 @@ def run_export_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None)
     c = case.coupling
     window = (c.window_x[0], c.window_x[1], c.window_y[0], c.window_y[1])
     rows, failed = [], []
-    with RunRecord.create("export-protrusion", config, out_root, base_dir=case.base_dir) as rec:
+    with run_record("export-protrusion", config, out_root, base_dir=case.base_dir) as rec:
         with rec.stage("setup"):
             model = coupled_loop(case)
         path = PowerPath(model)

@@ -138,7 +138,7 @@ def run_fit_body_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=Non
     from fem_models.calibration import BodyFit, parse_free_parameters, read_target
 
     from ..io.plot_fit import fit_maps_figure, fit_profiles_figure
-    from ..io.records import RunRecord
+    from .base import run_record
 
     case = workflow_case(doc, Path(base_dir))
     disp, proto = validate_table(PROTOCOL, doc.get("fit_body", {}))
@@ -161,7 +161,7 @@ def run_fit_body_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=Non
                                     "target_sha256": hashlib.sha256(tpath.read_bytes()).hexdigest(),
                                     "free": {f.key: [f.lower, f.upper, f.start] for f in free}}}
     headline: dict[str, Any] = {}
-    with RunRecord.create("fit-body", config, out_root) as rec:
+    with run_record("fit-body", config, out_root) as rec:
         with rec.stage("abs_load"):
             if proto.abs_load == "target":
                 from ..assembly import coupled_loop

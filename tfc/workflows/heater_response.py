@@ -156,13 +156,13 @@ def run_heater_response(doc: dict, *, base_dir: Path = Path("."), out_root=None)
 
     from ..coupling.continuation import PowerPath
     from ..assembly import coupled_loop
-    from ..io.records import RunRecord
+    from .base import run_record
 
     case = workflow_case(doc, Path(base_dir))
     disp, pr = parse_protocol(doc.get("heater_response", {}))
     config = {"workflow": "heater-response", "case": case.resolved(), "heater_response": disp}
     mode = disp["mode"]
-    with RunRecord.create("heater-response", config, out_root, base_dir=case.base_dir) as rec:
+    with run_record("heater-response", config, out_root, base_dir=case.base_dir) as rec:
         with rec.stage("setup"):
             model = coupled_loop(case)
         path = PowerPath(model)

@@ -83,10 +83,10 @@ def run_static_workflow(doc: Mapping[str, Any], *, base_dir: Path = Path("."), o
     """Run a ``workflow = "static"`` document and write its run record."""
     from ..airbearing.setup import solve_static
     from ..io.abs_fields import write_record
-    from ..io.records import RunRecord
+    from .base import run_record
 
     case, pb, config, h_roots = static_setup(doc, Path(base_dir))
-    with RunRecord.create("static", config, out_root, base_dir=case.base_dir) as rec:
+    with run_record("static", config, out_root, base_dir=case.base_dir) as rec:
         with rec.stage("solve"):
             ab, result = solve_static(pb)
         with rec.stage("write"):

@@ -146,7 +146,7 @@ def run_thermal_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
 
     from ..assembly import body_model
     from ..geometry.grid import ABSGrid
-    from ..io.records import RunRecord
+    from .base import run_record
 
     proto = thermal_protocol(doc)
     case = workflow_case(doc, Path(base_dir))
@@ -185,7 +185,7 @@ def run_thermal_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
     # (the heater's electric settings are in case.body: heater_source, heater_resistance_ohm, ...)
     want_vtu = bool(_get(case.outputs, "vtu", True))
     want_png = bool(_get(case.outputs, "png", True))
-    with RunRecord.create("thermal", config=config, out_root=out_root, base_dir=case.base_dir) as rec:
+    with run_record("thermal", config=config, out_root=out_root, base_dir=case.base_dir) as rec:
         with rec.stage("setup"):
             body = SliderBody(model, ambient_temperature=ambient, reference_temperature=t_ref,
                               constraint=constraint, heater=HeaterSpec.from_section(case.body))

@@ -242,12 +242,12 @@ def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=
 
 def run_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None) -> WorkflowResult:
     """Workflow runner (``workflow = "touchdown"``): writes a run record, returns the headline."""
-    from ..io.records import RunRecord
+    from .base import run_record
 
     case = workflow_case(doc, Path(base_dir))
     disp, proto = validate_table(PROTOCOL, doc.get("touchdown", {}))
     config = {"workflow": "touchdown", "case": case.resolved(), "touchdown": disp}
-    with RunRecord.create("touchdown", config, out_root, base_dir=case.base_dir) as rec:
+    with run_record("touchdown", config, out_root, base_dir=case.base_dir) as rec:
         with rec.stage("setup"):
             model = coupled_loop(case)
         with rec.stage("solve"):

@@ -39,14 +39,14 @@ def run_two_dof_workflow(doc: Mapping[str, Any], *, base_dir: str | Path = ".",
     """Run a ``workflow = "two-dof"`` document and write its run record."""
     from ..io.plot_dynamics import plot_histories, plot_spectra
     from .outputs import write_track_outputs
-    from ..io.records import RunRecord
+    from .base import run_record
 
     setup = parse_two_dof_table(doc.get("two_dof", {}), base_dir)
     config = {"workflow": "two-dof", "two_dof": setup.resolved}
     for key in ("name", "description"):
         if key in doc:
             config[key] = doc[key]
-    with RunRecord.create("two-dof", config, out_root=out_root) as rec:
+    with run_record("two-dof", config, out_root=out_root) as rec:
         with rec.stage("setup"):
             track, raw_track = build_track(setup.disk)
             disk = build_disk(setup.disk, track)

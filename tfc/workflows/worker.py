@@ -1,6 +1,7 @@
-"""What runs on a worker: one case of a sweep, and its cache entry.
+"""What runs on an engine worker: one workflow document (a case of a sweep, a power of the dynamic
+touch-down), and its cache entry.
 
-Everything here is importable by name (``tfc.sweep.worker.run_case``) so that a spawned
+Everything here is importable by name (``tfc.workflows.worker.run_case``) so that a spawned
 process-pool worker or a remote Dask worker can run it; a task is a plain picklable dict
 (see :func:`make_task`) and so is the outcome.
 """
@@ -46,7 +47,7 @@ def init_worker(imports: Sequence[str] = ()) -> None:
 
     apply_process_policy(1)
     if imports:
-        from .spec import import_plugins
+        from .plugins import import_plugins
 
         import_plugins(list(imports))
 
@@ -79,11 +80,11 @@ def run_case(task: Mapping[str, Any]) -> dict[str, Any]:
         ``case_id, config_hash, status ("ok"|"failed"), headline, run_dir, wall_s, error,
         worker, finished_utc``; plain JSON types only, identical on every engine.
     """
-    from .spec import import_plugins, load_builtin_workflows
+    from .plugins import import_plugins, load_builtin_workflows
 
     load_builtin_workflows()               # both are imports: a no-op after the first case
     import_plugins(task.get("imports") or ())
-    from ..workflows.base import run_workflow
+    from .base import run_workflow
 
     out_root = Path(task["out_root"])
     t0 = time.perf_counter()

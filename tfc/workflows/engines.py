@@ -1,8 +1,12 @@
 """Execution engines: in-process serial, a local process pool, and Dask distributed.
 
-Every engine runs the same :func:`tfc.sweep.worker.run_case` on the same task dicts and hands
+Every engine runs the same :func:`tfc.workflows.worker.run_case` on the same task dicts and hands
 each outcome to ``on_result`` in the calling process as soon as it is known, so the numbers
 are identical whichever engine ran them; only wall time and run directories differ.
+
+The engines run workflow documents, so they sit with the workflows: a workflow that runs other
+workflows in parallel (the dynamic touch-down's powers) and the sweeps above (:mod:`tfc.sweep`)
+both use them (``tests/foundation/test_layering.py``).
 """
 from __future__ import annotations
 
