@@ -132,6 +132,46 @@ def test_failing_case_is_recorded_and_the_rest_go_on(tmp_path, make_sweep):
     assert kept.column("error") == res.column("error")
 
 
+def test_on_failure_record_states_the_failed_cases(tmp_path, make_sweep):
+    doc = make_sweep(h_out=(20.0, 30.0), speeds=(10.0,), zip_fail=[(False, 1e-5), (True, 2e-5)])
+    res = run_sweep(doc, engine="serial", out_root=tmp_path)
+    assert res.termination == ('2 of 4 cases failed, recorded (on_failure = "record"): c0001, c0003')
+    assert json.loads((res.run_dir / "summary.json").read_text())["termination"] == res.termination
+    ok = run_sweep(make_sweep(h_out=(20.0,), speeds=(10.0,)), engine="serial", out_root=tmp_path)
+    assert ok.termination == "complete"
+
+
+@pytest.mark.parametrize("engine", ["serial", "process"])
+def test_on_failure_error_stops_at_the_first_failed_case(tmp_path, make_sweep, engine):
+    """``[sweep] on_failure = "error"``: the first failed case ends the sweep with its error; the
+    table keeps the cases that finished (the rest pending) and the sweep record says failed."""
+    from tfc.sweep.core import SweepCaseFailed
+
+    doc = make_sweep(h_out=(20.0, 30.0), speeds=(10.0,), zip_fail=[(False, 1e-5), (True, 2e-5)],
+                     extra_sweep={"on_failure": "error"})
+    with pytest.raises(SweepCaseFailed, match=r"sweep case c000[13] failed .*test_wedge.fail is set"):
+        run_sweep(doc, engine=engine, jobs=1, out_root=tmp_path / "out")
+    (run,) = (p for p in (tmp_path / "out").glob("sweep-*") if p.name != "sweep-cache")
+    assert read_manifest(run)["status"] == "failed" and (run / "error.txt").is_file()
+    rows = read_csv(run / "table.csv")
+    assert rows[0]["status"] == "ok" and rows[1]["status"] == "failed"   # one worker: in case order
+    assert {r["status"] for r in rows[2:]} <= {"pending", "ok", "failed"}
+    assert json.loads((run / "summary.json").read_text())["termination"].startswith("stopped at the failed case")
+    # a cached failure stops it too, before anything runs
+    with pytest.raises(SweepCaseFailed):
+        run_sweep(doc, engine="serial", out_root=tmp_path / "out", retry_failed=False,
+                  cache_dir=tmp_path / "out" / "sweep-cache")
+
+
+def test_on_failure_is_a_declared_sweep_option(make_sweep):
+    from tfc.errors import ConfigError
+    from tfc.sweep import load_sweep
+
+    with pytest.raises(ConfigError, match=r"sweep.on_failure.*did you mean 'error'"):
+        load_sweep(make_sweep(extra_sweep={"on_failure": "eror"}))
+    assert load_sweep(make_sweep(extra_sweep={"on_failure": "error"})).on_failure == "error"
+
+
 def _assert_clean_cache(cache: Path, n_expected: int) -> None:
     files = sorted(cache.iterdir())
     assert not [f for f in files if f.name.startswith(".") or ".tmp" in f.name], files

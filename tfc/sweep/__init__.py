@@ -10,10 +10,10 @@ missing. The sweep's own run record holds a table (CSV, netCDF-3, JSON) and comp
 >>> res = run_sweep("rpm.toml", engine="process", jobs=4)
 >>> res.counts, res.column("touchdown_power_mW")
 """
-from .core import SweepResult, run_sweep
+from .core import SweepCaseFailed, SweepResult, run_sweep
 from ..workflows.engines import ENGINES, make_engine
 from .spec import Axis, Dimension, SweepPoint, SweepSpec, load_sweep
 from .table import read_netcdf
 
-__all__ = ["ENGINES", "Axis", "Dimension", "SweepPoint", "SweepResult", "SweepSpec", "load_sweep",
+__all__ = ["ENGINES", "Axis", "Dimension", "SweepCaseFailed", "SweepPoint", "SweepResult", "SweepSpec", "load_sweep",
            "make_engine", "read_netcdf", "run_sweep"]

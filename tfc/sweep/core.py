@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from ..errors import TfcError
 from ..io.records import DEFAULT_ROOT, RunRecord
 from ..progress import progress
 from . import table as tbl
@@ -20,6 +21,15 @@ from ..workflows.worker import make_task, read_cache_entry
 log = logging.getLogger(__name__)
 
 CACHE_DIRNAME = "sweep-cache"
+
+
+class SweepCaseFailed(TfcError, RuntimeError):
+    """A case of a sweep with ``on_failure = "error"`` failed: the sweep stopped there (its table
+    holds the cases that finished; the others are ``pending``)."""
+
+    def __init__(self, case_id: str, error: str | None):
+        self.case_id, self.error = case_id, error
+        super().__init__(f"sweep case {case_id} failed (on_failure = \"error\" stops the sweep): {error}")
 
 
 @dataclass
@@ -47,6 +57,8 @@ class SweepResult:
     wall_s: float
     cache_dir: Path
     files: dict[str, str] = field(default_factory=dict)
+    #: how the sweep ended: ``complete``, the failed cases it recorded, or where it stopped
+    termination: str = "complete"
 
     @property
     def ok(self) -> bool:
@@ -58,8 +70,8 @@ class SweepResult:
         return [r.get(name) for r in self.rows]
 
     def summary(self) -> dict[str, Any]:
-        return {"run_dir": str(self.run_dir), "counts": dict(self.counts), "engine": self.engine,
-                "wall_s": self.wall_s, "cache_dir": str(self.cache_dir), "files": self.files,
+        return {"run_dir": str(self.run_dir), "counts": dict(self.counts), "termination": self.termination,
+                "engine": self.engine, "wall_s": self.wall_s, "cache_dir": str(self.cache_dir), "files": self.files,
                 "columns": self.columns, "rows": self.rows}
 
 
@@ -105,6 +117,9 @@ def run_sweep(path_or_doc: str | Path | Mapping[str, Any], engine: str = "proces
     ------
     tfc.errors.ConfigError
         For an invalid sweep file or engine choice, before anything runs.
+    SweepCaseFailed
+        With ``[sweep] on_failure = "error"``, at the first failed case (a cached failure
+        included); the sweep's table is written with the cases that finished.
     """
     if scheduler or dask_local:
         engine = "dask" if engine == "process" else engine
@@ -137,24 +152,34 @@ def run_sweep(path_or_doc: str | Path | Mapping[str, Any], engine: str = "proces
         log.info("sweep %s: %d cases (%d distinct), %d from the cache, %d to run on %s",
                  spec.name, len(cases), len(unique), len(outcomes), len(tasks), eng.describe())
 
-        def finish_table(interrupted: bool) -> SweepResult:
+        def finish_table(interrupted: bool, termination: str | None = None) -> SweepResult:
             result = _write_outputs(rec, spec, cases, outcomes, eng.describe(), cache,
-                                    time.perf_counter() - t0, plots=not interrupted)
+                                    time.perf_counter() - t0, plots=not interrupted, termination=termination)
             rec.extra["sweep"]["counts"] = result.counts
             return result
 
+        def stop_at(out: dict[str, Any]) -> None:
+            """``on_failure = "error"``: the first failed case ends the sweep."""
+            if spec.on_failure == "error" and out["status"] != "ok":
+                raise SweepCaseFailed(out["case_id"], out.get("error"))
+
         try:
+            for out in sorted(outcomes.values(), key=lambda o: o["case_id"]):   # a cached failure
+                stop_at(out)
             with rec.stage("run"), progress("sweep", total=len(tasks), logger=log) as prog:
                 tracker = _Tracker(prog, len(tasks), eng)
 
                 def on_result(out: dict[str, Any]) -> None:
                     outcomes[out["config_hash"]] = {**out, "cached": False}
                     tracker.step(out)
+                    stop_at(out)
 
                 eng.run(tasks, on_result)
-        except BaseException:
+        except BaseException as exc:
+            ended = (f"stopped at the failed case {exc.case_id} (on_failure = \"error\")"
+                     if isinstance(exc, SweepCaseFailed) else f"interrupted ({type(exc).__name__})")
             try:
-                finish_table(interrupted=True)
+                finish_table(interrupted=True, termination=ended)
             except Exception:  # the original error matters more than the partial table
                 log.exception("could not write the partial sweep table")
             raise
@@ -198,7 +223,7 @@ def _fmt_eta(s: float) -> str:
 
 
 def _write_outputs(rec: RunRecord, spec: SweepSpec, cases, outcomes, engine: dict,
-                   cache: Path, wall: float, plots: bool) -> SweepResult:
+                   cache: Path, wall: float, plots: bool, termination: str | None = None) -> SweepResult:
     axis_labels = [a.label for a in spec.axes]
     reserved = set(tbl.LEAD_COLUMNS) | set(tbl.STATUS_COLUMNS) | set(tbl.TAIL_COLUMNS) \
         | set(axis_labels)
@@ -253,7 +278,11 @@ def _write_outputs(rec: RunRecord, spec: SweepSpec, cases, outcomes, engine: dic
         for metric, fig in comparison_figures(spec.dimensions, rows, metrics):
             name = f"plots/{tbl.nc_name(metric, set())}.png"
             files[name] = str(rec.save_figure(name, fig))
+    if termination is None:
+        termination = "complete" if not counts["failed"] else (
+            f"{counts['failed']} of {counts['cases']} cases failed, recorded (on_failure = \"record\"): "
+            + ", ".join(r["case_id"] for r in rows if r["status"] == "failed"))
     result = SweepResult(run_dir=rec.path, columns=columns, rows=public, counts=counts,
-                         engine=engine, wall_s=wall, cache_dir=cache, files=files)
+                         engine=engine, wall_s=wall, cache_dir=cache, files=files, termination=termination)
     rec.write_json("summary.json", {k: v for k, v in result.summary().items() if k != "rows"})
     return result

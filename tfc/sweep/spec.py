@@ -35,7 +35,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..config.schema import Field as _F, Section as _Section
+from ..config.loader import check_given
+from ..config.schema import ON_FAILURE, Field as _F, Section as _Section
 from ..toml_io import read_toml
 from ..errors import ConfigError, Problem
 from ..io.inputs import content_hash
@@ -65,6 +66,10 @@ SWEEP_TABLE = _Section("sweep", "The swept dimensions and the sweep's settings."
        "24), false, or a list of names."),
     _F("name", "str", None, "Name of the sweep.", nullable=True),
     _F("description", "str", None, "Free text.", nullable=True),
+    _F("on_failure", "choice", "record", "What a failed case does: `record` marks it in the table (status, "
+       "error) and the sweep goes on (the summary states how many failed), `error` stops the sweep at the "
+       "first failed case with its error, after writing the table of the cases that finished.",
+       choices=ON_FAILURE.choices),
 ))
 SWEEP_AXIS = _Section("sweep.axes", "One swept field.", (
     _F("field", "str", None, "Dotted path as `apply_overrides` takes it: `case.<section>.<key>` (a case field "
@@ -134,6 +139,7 @@ class SweepSpec:
     cache: Path | None = None
     plots: bool | list[str] = True
     source: str | None = None
+    on_failure: str = "record"
 
     @property
     def axes(self) -> list[Axis]:
@@ -153,6 +159,7 @@ class SweepSpec:
             "base": copy.deepcopy(self.base),
             "sweep": {
                 "imports": list(self.imports),
+                "on_failure": self.on_failure,
                 "dimensions": [
                     {"label": d.label,
                      "axes": [{"field": a.field, "label": a.label, "values": list(a.values)}
@@ -361,6 +368,7 @@ def _parse(doc: dict[str, Any], sdir: Path, src: str | None) -> SweepSpec:
             bad("sweep.cache", "must be a directory path (relative to the sweep file)", cache)
         else:
             cache_path = (sdir / cache).resolve()
+    check_given(SWEEP_TABLE, {k: sweep[k] for k in ("on_failure",) if k in sweep}, problems, "sweep")
     plots = sweep.get("plots", True)
     if not (isinstance(plots, bool) or (isinstance(plots, list)
                                          and all(isinstance(p, str) for p in plots))):
@@ -375,7 +383,7 @@ def _parse(doc: dict[str, Any], sdir: Path, src: str | None) -> SweepSpec:
     assert base is not None and base_dir is not None
     return SweepSpec(name=name, description=descr, base=base, base_dir=base_dir,
                      base_source=base_source, dimensions=dims, imports=imports, cache=cache_path,
-                     plots=plots, source=src)
+                     plots=plots, source=src, on_failure=sweep.get("on_failure", "record"))
 
 
 def _parse_base(raw: Any, sdir: Path, bad) -> tuple[dict | None, Path | None, str]:

@@ -27,6 +27,11 @@ fires the heater). The body is set up once and shared by all temperatures
 Outputs: ``ambient_sweep.csv`` (one row per T and P, display units), ``summary.json``,
 ``ambient_sweep.png`` (FH and its parts, transducer protrusion and heater temperature vs
 ambient), and the fields of every heater-on point at the largest power.
+
+A point without a coupled equilibrium (``on_failure = "record"``, the default) is a row with status
+``failed: <reason>`` (the higher powers of its temperature, which fly lower still, ``skipped``) and the
+summary's ``termination`` says so; ``on_failure = "error"`` stops the run at it with its error, after
+writing the rows that converged.
 """
 from __future__ import annotations
 
@@ -37,7 +42,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..config.loader import validate_table
-from ..config.schema import Field as F, Section
+from ..config.schema import ON_FAILURE, Field as F, Section
 from ..coupling.continuation import PowerPath
 from ..assembly import coupled_loop, fe_body
 from ..errors import ConvergenceError, CrashError
@@ -59,6 +64,7 @@ PROTOCOL = Section("ambient_sweep", "Ambient-temperature sweep protocol (the dri
     F("ambient_temperatures_C", "floats", [0.0, 25.0, 50.0, 75.0], "Ambient (drive interior) temperatures.",
       min=-273.15, min_exclusive=True, max=400.0),
     F("powers_mW", "floats", [0.0, 50.0], "Heater powers (0 mW is always included).", min=0.0, max=2000.0),
+    ON_FAILURE,
 ))
 
 #: The quantities split into parts, and how they are read from a coupled equilibrium.
@@ -122,8 +128,23 @@ def run_ambient_sweep_workflow(doc: dict, *, base_dir: Path = Path("."), out_roo
     xy = (float(tr.x), float(tr.y))
     config = {"workflow": "ambient-sweep", "case": base_case.resolved(), "ambient_sweep": disp,
               "decomposition": "air = A(T) - A(T_ref); ambient_expansion = B(T) - A(T); heater = C(T,P) - B(T)"}
-    rows: list[dict[str, Any]] = []
     points: dict[tuple[str, float, float], TFCPoint] = {}
+    failed: list[dict[str, Any]] = []
+
+    def fail(stage: str, T: float, P: float, exc: Exception) -> None:
+        """A point without an equilibrium: recorded (``on_failure = "record"``), or the run stops
+        here with the error after writing the rows that converged (``"error"``)."""
+        reason = getattr(exc, "reason", None) or ("crash" if isinstance(exc, CrashError) else "no convergence")
+        failed.append({"ambient_C": T - ZERO_C, "power_mW": P * 1e3, "body": "stress-free" if stage == "A" else "reference",
+                       "reason": reason, "message": str(exc).splitlines()[0]})
+        if proto.on_failure == "error":
+            rows = table_rows(points, failed, temps, powers, t_ref, xy)
+            rec.write_csv("ambient_sweep.csv", COLUMNS, [[r.get(k) for k in COLUMNS] for r in rows])
+            log.error("%g C, %g mW: %s (on_failure = \"error\": the converged rows are in ambient_sweep.csv)",
+                      T - ZERO_C, P * 1e3, reason)
+            raise exc
+        log.error("%g C, %g mW%s: %s (recorded, on_failure = \"record\")", T - ZERO_C, P * 1e3,
+                  ", body stress-free" if stage == "A" else "", str(exc).splitlines()[0])
     n_total = len(cases) + len(temps) * len(powers)
     with run_record("ambient-sweep", config, out_root) as rec:
         with rec.stage("setup"):
@@ -138,7 +159,7 @@ def run_ambient_sweep_workflow(doc: dict, *, base_dir: Path = Path("."), out_roo
                     bar.step(f"{T - ZERO_C:g} C, body stress-free: FH "
                              f"{points[('A', T, 0.0)].transducer_fh * 1e9:.3f} nm")
                 except (ConvergenceError, CrashError) as exc:
-                    log.error("%g C, body stress-free at 0 mW: %s", T - ZERO_C, exc)
+                    fail("A", T, 0.0, exc)
                     bar.step(f"{T - ZERO_C:g} C: failed")
                 if T not in temps:
                     continue
@@ -153,24 +174,10 @@ def run_ambient_sweep_workflow(doc: dict, *, base_dir: Path = Path("."), out_roo
                             warm = points[("C", T, P)] = path.solve(P)
                         bar.step(f"{T - ZERO_C:g} C, {P * 1e3:g} mW: FH {warm.transducer_fh * 1e9:.3f} nm")
                     except (ConvergenceError, CrashError) as exc:
-                        log.error("%g C, %g mW: %s", T - ZERO_C, P * 1e3, exc)
+                        fail("C", T, P, exc)
                         bar.step(f"{T - ZERO_C:g} C, {P * 1e3:g} mW: failed")
                         break  # higher powers fly lower still: keep what converged
-        a0 = points.get(("A", t_ref, 0.0))
-        for T in temps:
-            for P in powers:
-                c, b, a = points.get(("C", T, P)), points.get(("C", T, 0.0)), points.get(("A", T, 0.0))
-                row: dict[str, Any] = {"ambient_C": T - ZERO_C, "power_mW": P * 1e3}
-                if c is None:
-                    rows.append({**row, "status": "no converged equilibrium"})
-                    continue
-                row.update(quantities(c, xy))
-                if a is not None and b is not None and a0 is not None:
-                    row.update(split_parts(quantities(a0, xy), quantities(a, xy), quantities(b, xy), row))
-                    row["status"] = "ok"
-                else:
-                    row["status"] = "parts unavailable (a reference equilibrium failed)"
-                rows.append(row)
+        rows = table_rows(points, failed, temps, powers, t_ref, xy)
         with rec.stage("write"):
             rec.write_csv("ambient_sweep.csv", COLUMNS, [[r.get(k) for k in COLUMNS] for r in rows])
             Pmax = max(powers)
@@ -181,10 +188,49 @@ def run_ambient_sweep_workflow(doc: dict, *, base_dir: Path = Path("."), out_roo
                                        vtu=base_case.outputs.vtu, png=base_case.outputs.png)
             if base_case.outputs.png:
                 rec.save_figure("ambient_sweep.png", plot_ambient_sweep(rows))
-            summary = {"reference_temperature_C": t_ref - ZERO_C, "rows": rows, "settings": disp,
+            summary = {"reference_temperature_C": t_ref - ZERO_C, "termination": termination(failed),
+                       "failed": failed, "rows": rows, "settings": disp,
                        "constraint": base_case.coupling.constraint, "fe_dofs": body0.dofs}
             rec.write_json("summary.json", summary)
     return WorkflowResult(rec.path, summary)
+
+
+def table_rows(points: dict, failed: list[dict], temps, powers, t_ref: float,
+               xy: tuple[float, float]) -> list[dict[str, Any]]:
+    """One row per ambient temperature and power (display units): the quantities and their parts
+    where the three equilibria converged, else the status of the point (``failed: <reason>``,
+    ``skipped`` past a failed power of the same temperature, or ``not run`` after the run stopped)."""
+    why = {(round(f["ambient_C"], 9), round(f["power_mW"], 9)): f"failed: {f['reason']}"
+           for f in failed if f["body"] == "reference"}
+    a0 = points.get(("A", t_ref, 0.0))
+    rows: list[dict[str, Any]] = []
+    for T in temps:
+        stopped = False
+        for P in powers:
+            c, b, a = points.get(("C", T, P)), points.get(("C", T, 0.0)), points.get(("A", T, 0.0))
+            row: dict[str, Any] = {"ambient_C": T - ZERO_C, "power_mW": P * 1e3}
+            if c is None:
+                status = why.get((round(T - ZERO_C, 9), round(P * 1e3, 9)))
+                rows.append({**row, "status": status or ("skipped (a lower power failed)" if stopped else "not run")})
+                stopped = stopped or status is not None
+                continue
+            row.update(quantities(c, xy))
+            if a is not None and b is not None and a0 is not None:
+                row.update(split_parts(quantities(a0, xy), quantities(a, xy), quantities(b, xy), row))
+                row["status"] = "ok"
+            else:
+                row["status"] = "parts unavailable (a reference equilibrium failed)"
+            rows.append(row)
+    return rows
+
+
+def termination(failed: list[dict]) -> str:
+    """How the sweep ended: ``complete``, or how many points failed (``on_failure = "record"``)."""
+    if not failed:
+        return "complete"
+    first = failed[0]
+    return (f"{len(failed)} point(s) failed, recorded (on_failure = \"record\"); first: {first['reason']} at "
+            f"{first['ambient_C']:g} C, {first['power_mW']:g} mW")
 
 
 def plot_ambient_sweep(rows: list[dict]) -> Figure:

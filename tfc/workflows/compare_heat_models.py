@@ -14,6 +14,11 @@ and roll. ``touchdown.csv``: touch-down power per model and ambient temperature,
 ended, and its difference to the baseline (mW and %). ``comparison.png``: the FH curves (marker
 and line style per model) and a ΔFH panel. ABS maps are written per model and ambient
 temperature at the largest flying protocol power.
+
+A power whose coupled loop does not converge (``on_failure = "record"``, the default) is a row with
+status ``failed: no convergence``, the model's touch-down search is skipped (its termination says
+why) and the summary's ``termination`` counts the failures; ``on_failure = "error"`` stops the run at
+the first one with its error, after writing the rows that converged (``comparison.csv``).
 """
 from __future__ import annotations
 
@@ -24,7 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..config.loader import validate_table
-from ..config.schema import Field as F, Section
+from ..config.schema import ON_FAILURE, Field as F, Section
 from ..coupling.continuation import PowerPath, PowerUnreachableError
 from ..assembly import coupled_loop
 from ..errors import ConfigError, ConvergenceError, Problem
@@ -56,6 +61,7 @@ PROTOCOL = Section("compare_heat_models", "Heat-model comparison protocol; `[[co
       max=10.0),
     F("max_power_mW", "float", 400.0, "Largest power the touch-down search may try.", min=0.0, min_exclusive=True),
     F("models", "table", None, "List of model entries.", nullable=True),
+    ON_FAILURE,
 ))
 
 COLUMNS = ["model", "ambient_C", "power_mW", "status", "fh_transducer_nm", "fh_diff_nm", "fh_rel_diff_percent",
@@ -130,32 +136,42 @@ def _protocol_touchdown(proto):
 
     return validate_table(TD, {"powers_mW": [P * 1e3 for P in proto.powers], "search": True,
                                "threshold_nm": proto.threshold * 1e9, "tolerance_mW": proto.tolerance * 1e3,
-                               "max_power_mW": proto.max_power * 1e3})[1]
+                               "max_power_mW": proto.max_power * 1e3, "on_failure": proto.on_failure})[1]
 
 
 def run_model(model: CoupledTFC, opts: HeatOptions, proto) -> dict[str, Any]:
     """One model at one ambient temperature: the protocol powers by continuation and, if asked,
-    the touch-down search. Returns {"points": {P: TFCPoint}, "failed": {P: reason},
-    "touchdown": {...} | None, "curve": [TFCPoint...]} (never raises for a crash)."""
+    the touch-down search. Returns {"points": {P: TFCPoint}, "failed": {P: status}, "failures":
+    [{power_mW, reason, message}], "touchdown": {...} | None, "curve": [TFCPoint...]}: a power past the
+    flying branch is a ``crash`` row, one whose loop did not converge a ``failed: no convergence`` row
+    (``on_failure = "record"``); with ``on_failure = "error"`` the latter raises, carrying the
+    converged points (``converged_points``)."""
     from .touchdown import run_touchdown
 
     powers = sorted(set(proto.powers))
     failed: dict[float, str] = {}
+    failures: list[dict[str, Any]] = []
     td: dict[str, Any] | None = None
     if proto.touchdown:
         try:
             out = run_touchdown(model.case, _protocol_touchdown(proto), model, heat_options=opts)
             pts = {p.power: p for p in out.points}
-            if out.touchdown_point is not None:
+            failures = list(out.failed)
+            if out.touchdown_point is not None or failures:
                 td = {"power": out.touchdown_power, "point": out.touchdown_point,
                       "termination": out.search.get("termination")}
         except ConvergenceError as exc:   # no touch-down up to max_power, or a stalled bracket
+            if proto.on_failure == "error":
+                exc.converged_points = []
+                raise
             log.warning("touch-down search failed: %s", str(exc).splitlines()[0])
             out, pts = None, {}
             td = {"power": None, "point": None, "termination": f"failed: {str(exc).splitlines()[0]}"}
+            failures.append({"power_mW": None, "reason": "touch-down search failed", "message": str(exc).splitlines()[0]})
+        marked = {round(f["power_mW"], 9): f"failed: {f['reason']}" for f in failures if f["power_mW"] is not None}
         for P in powers:
             if P not in pts:
-                failed[P] = "crash"
+                failed[P] = marked.get(round(P * 1e3, 9), "crash")
         curve = sorted(pts.values(), key=lambda p: p.power)
     else:
         path = PowerPath(model, opts, min_step=0.5 * proto.tolerance)
@@ -163,10 +179,20 @@ def run_model(model: CoupledTFC, opts: HeatOptions, proto) -> dict[str, Any]:
             try:
                 path.solve(P)
             except PowerUnreachableError as exc:
-                failed[P] = exc.reason
+                if exc.reason != "no convergence":   # past the flying branch: a crash row
+                    failed[P] = exc.reason
+                    continue
+                if proto.on_failure == "error":
+                    exc.converged_points = sorted(path.points.values(), key=lambda p: p.power)
+                    raise
+                log.warning("P = %.4g mW failed (recorded, on_failure = \"record\"): %s", P * 1e3,
+                            str(exc).splitlines()[0])
+                failed[P] = f"failed: {exc.reason}"
+                failures.append({"power_mW": P * 1e3, "reason": exc.reason, "message": str(exc).splitlines()[0]})
         pts = dict(path.points)
         curve = path.flying()
-    return {"points": {P: pts[P] for P in powers if P in pts}, "failed": failed, "touchdown": td, "curve": curve}
+    return {"points": {P: pts[P] for P in powers if P in pts}, "failed": failed, "failures": failures,
+            "touchdown": td, "curve": curve}
 
 
 def run_compare_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None) -> WorkflowResult:
@@ -195,7 +221,17 @@ def run_compare_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None
                     model = models_by_T[T] = coupled_loop(case)
                 for name, opts in models:
                     with rec.stage("solve"):
-                        r = runs[(name, T)] = run_model(model, opts, proto)
+                        try:
+                            r = runs[(name, T)] = run_model(model, opts, proto)
+                        except (ConvergenceError, PowerUnreachableError) as exc:   # on_failure = "error"
+                            done = converged_rows(runs, (tr.x, tr.y))
+                            done += [{"model": name, "ambient_C": T - ZERO_C, "status": "ok", **point_row(p, (tr.x, tr.y))}
+                                     for p in getattr(exc, "converged_points", [])]
+                            cols = columns(done, COLUMNS)
+                            rec.write_csv("comparison.csv", cols, [[row.get(c) for c in cols] for row in done])
+                            log.error("%s at %g C failed (on_failure = \"error\"); the %d converged rows are in "
+                                      "comparison.csv", name, T - ZERO_C, len(done))
+                            raise
                     td = r["touchdown"]
                     shown = "" if not td or td["power"] is None else f", touch-down {td['power'] * 1e3:.2f} mW"
                     bar.step(f"{name} {T - ZERO_C:g} C: {len(r['points'])} powers{shown}")
@@ -236,10 +272,30 @@ def run_compare_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None
                            for n in dict.fromkeys(r["model"] for r in ok_rows)
                            for T in dict.fromkeys(r["ambient_C"] for r in ok_rows)}
                     rec.save_figure("efficiency.png", efficiency_figure(eff, run_title(model, heat="")))
-            summary = {"baseline": baseline, **grid_summary(rows), "rows": rows, "touchdown": td_rows,
+            failed = [{"model": name, "ambient_C": T - ZERO_C, **f} for (name, T), r in runs.items()
+                      for f in r["failures"]]
+            summary = {"baseline": baseline, "termination": termination(failed), "failed": failed,
+                       **grid_summary(rows), "rows": rows, "touchdown": td_rows,
                        "settings": config["compare_heat_models"]}
             rec.write_json("summary.json", summary)
     return WorkflowResult(rec.path, summary)
+
+
+def converged_rows(runs: dict, transducer) -> list[dict[str, Any]]:
+    """The converged points of the finished model runs (what a run stopped by ``on_failure =
+    "error"`` keeps)."""
+    return [{"model": name, "ambient_C": T - ZERO_C, "status": "ok", **point_row(pt, transducer)}
+            for (name, T), r in runs.items() for pt in r["curve"]]
+
+
+def termination(failed: list[dict]) -> str:
+    """How the comparison ended: ``complete``, or how many powers failed (``on_failure = "record"``)."""
+    if not failed:
+        return "complete"
+    f = failed[0]
+    at = "" if f["power_mW"] is None else f" at {f['power_mW']:g} mW"
+    return (f"{len(failed)} failure(s), recorded (on_failure = \"record\"); first: {f['model']} "
+            f"{f['ambient_C']:g} C: {f['reason']}{at}")
 
 
 def comparison_rows(runs, models, cases, proto, baseline: str, transducer):
