@@ -4,8 +4,12 @@ For a built-in case (default ``builtin:femto-mtp``, FK-WB2) on graded grids of i
 the static flying attitude, then :meth:`tfc.dynamics.coupled.CoupledSlider.film_modes` with the
 Table 5.1 suspension and the box body of the case's slider. One JSON line per grid:
 
-``grid, states, method (dense | shift-invert), modes: [{frequency_kHz, damping_ratio,
-participation}], static_s, modes_s, peak_rss_MB``.
+``grid, states, method (dense | shift-invert), fh_nm, static_solver, case_contact_model, modes:
+[{frequency_kHz, damping_ratio, participation}], static_s, modes_s, peak_rss_MB``.
+
+The case becomes solvers through :mod:`tfc.assembly` as in the workflows: the static air bearing
+(:func:`~tfc.assembly.air_bearing`) carries the case's ``[interface]`` (contact-aware when that has
+contact or adhesion; femto-mtp's has none: ``static_solver``, ``case_contact_model``).
 
 The first pitch and roll modes converge quickly with the grid; the second pitch mode is
 sensitive to how the rail edges are resolved — compare grids before quoting it.
@@ -23,11 +27,8 @@ import time
 
 def main(argv=None) -> int:
     from tfc.airbearing.setup import make_grid
-    from tfc.assembly import static_problem
-    from tfc.airbearing.steady import StaticAirBearing
+    from tfc.assembly import air_bearing, coupled_slider, static_problem
     from tfc.config import load_case
-    from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
-    from tfc.dynamics.slider_eom import RigidSlider, Suspension
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--case", default="builtin:femto-mtp")
@@ -36,25 +37,20 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     case = load_case(a.case)
     pb = static_problem(case)
-    t51 = Suspension.table_5_1()
-    susp = dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z, k_pitch=t51.k_pitch,
-                              c_pitch=t51.c_pitch, k_roll=t51.k_roll, c_roll=t51.c_roll)
-    s = case.slider
-    body = RigidSlider.from_box(s.length, s.width, s.thickness)
     for n in (int(x) for x in a.grids.split(",")):
         t0 = time.perf_counter()
         grid = make_grid(pb.slider, n, n, "graded")
-        ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
+        ab = air_bearing(pb, grid)   # the case's [interface] in the static balance, as the workflows solve it
         res = ab.solve_attitude(pb.suspension, pb.initial, tol=1e-8)
-        cs = CoupledSlider(ab, body, susp, pb.suspension, None)
-        cs.reference_from_static(res)
+        cs = coupled_slider(pb, ab, res)   # box body, Table 5.1 springs, no per-cell interface
         t1 = time.perf_counter()
         fm = cs.film_modes(dense_limit=a.dense_limit)
         t2 = time.perf_counter()
         states = (n - 2) ** 2 + 6
         out = {"case": a.case, "grid": f"{n}x{n}", "states": states,
                "method": "dense" if states <= a.dense_limit else "shift-invert",
-               "fh_nm": res.fh * 1e9,
+               "fh_nm": res.fh * 1e9, "static_solver": type(ab).__name__,
+               "case_contact_model": case.interface.contact_model,
                "modes": [{"frequency_kHz": float(f) * 1e-3, "damping_ratio": float(z), "participation": float(p)}
                          for f, z, p in zip(fm.frequencies_hz, fm.damping_ratios, fm.participation)],
                "static_s": t1 - t0, "modes_s": t2 - t1,

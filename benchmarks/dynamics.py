@@ -9,7 +9,13 @@ are timed (from the static attitude: the track and the contact then drive the mo
 
 ``grid, steps, dt_ns, wall_s, steps_per_s, airbearing_s, interface_s, integration_s (the rest:
 Newmark algebra, tangents, bookkeeping), mean_iterations_per_step, reynolds_factorizations,
-contact_steps (steps with a contact force), mean_contact_force_mN, peak_rss_MB``.
+contact_steps (steps with a contact force), mean_contact_force_mN, static_solver,
+case_contact_model, peak_rss_MB``.
+
+The case becomes solvers through :mod:`tfc.assembly` as in the workflows: the static air bearing
+(:func:`~tfc.assembly.air_bearing`) carries the case's ``[interface]`` in its balance (contact-aware
+when that has contact or adhesion; femto-mtp's has none, ``static_solver`` and
+``case_contact_model`` say which), and :func:`~tfc.assembly.coupled_slider` builds the slider.
 
     .venv/bin/python benchmarks/dynamics.py [--grids 128,256] [--steps 200] [--dt-ns 100]
 """
@@ -27,18 +33,15 @@ import numpy as np
 def build(n: int, target_gap: float):
     from tfc.airbearing.conditions import Attitude
     from tfc.airbearing.setup import make_grid
-    from tfc.assembly import static_problem
-    from tfc.airbearing.steady import StaticAirBearing
+    from tfc.assembly import air_bearing, coupled_slider, static_problem
     from tfc.config import load_case
-    from tfc.dynamics.coupled import CoupledSlider, dynamic_suspension
     from tfc.dynamics.interface_forces import InterfaceModel
-    from tfc.dynamics.slider_eom import RigidSlider, Suspension
     from tfc.dynamics.tracks import synthetic_track
 
     case = load_case("builtin:femto-mtp")
     pb = static_problem(case)
     grid = make_grid(pb.slider, n, n, "graded")
-    ab = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
+    ab = air_bearing(pb, grid)   # the case's [interface] in the static balance, as the workflows solve it
     res = ab.solve_attitude(pb.suspension, pb.initial)
     X, Y = grid.mesh()
     poi = pb.slider.points_of_interest[0]
@@ -53,17 +56,12 @@ def build(n: int, target_gap: float):
         if abs(res.poi_fh[0] - target_gap) < 0.05e-9:
             break
     prot = amp * shape
-    t51 = Suspension.table_5_1()
-    susp = dynamic_suspension(pb.suspension, k_z=t51.k_z, c_z=t51.c_z, k_pitch=t51.k_pitch,
-                              c_pitch=t51.c_pitch, k_roll=t51.k_roll, c_roll=t51.c_roll)
     V = pb.conditions.speed
     track = synthetic_track(0.2e-9, 2e-3, 0.25e-6, kappa_min=10e3 / V, kappa_max=2e6 / V, exponent=1.0,
                             seed=1, speed=V)
-    s = case.slider
-    cs = CoupledSlider(ab, RigidSlider.from_box(s.length, s.width, s.thickness), susp, pb.suspension,
-                       InterfaceModel.table_2_1(), protrusion=prot, track=track)
-    cs.reference_from_static(res)
-    return cs, res, amp
+    # box body, Table 5.1 springs, the Table 2.1 per-cell interface of the dynamics
+    cs = coupled_slider(pb, ab, res, InterfaceModel.table_2_1(), protrusion=prot, track=track)
+    return cs, res, amp, type(ab).__name__, case.interface.contact_model
 
 
 def main(argv=None) -> int:
@@ -77,7 +75,7 @@ def main(argv=None) -> int:
     dt = a.dt_ns * 1e-9
     for n in (int(x) for x in a.grids.split(",")):
         t0 = time.perf_counter()
-        cs, res, amp = build(n, a.target_gap_nm * 1e-9)
+        cs, res, amp, static_solver, case_contact = build(n, a.target_gap_nm * 1e-9)
         setup_s = time.perf_counter() - t0
         cs.run(a.warmup * dt, dt)            # first factorizations and contact compliances
         r = cs.run(a.steps * dt, dt)
@@ -91,6 +89,7 @@ def main(argv=None) -> int:
                "contact_steps": int(np.count_nonzero(contact > 0)),
                "mean_contact_force_mN": float(np.mean(contact)) * 1e3,
                "protrusion_nm": amp * 1e9, "static_transducer_fh_nm": res.poi_fh[0] * 1e9,
+               "static_solver": static_solver, "case_contact_model": case_contact,
                "setup_s": setup_s,
                "peak_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
         sys.stdout.write(json.dumps(out) + "\n")

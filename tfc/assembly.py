@@ -11,10 +11,11 @@ notebook users build those objects here:
 * :func:`operating_conditions`: disk motion and air of the static air bearing (spec §6.4);
 * :func:`static_problem` (and :func:`cml_case`, :func:`cml_static_problem` for CML input files):
   the static air-bearing problem (geometry, conditions, suspension, grid, interface; spec §6.6),
-  solved by :func:`tfc.airbearing.setup.solve_static`;
+  solved by :func:`tfc.airbearing.setup.solve_static`; :func:`air_bearing`: its solver on a grid;
 * :func:`body_model`, :func:`fe_body`: the FE slider body (spec §7.9, §13);
 * :func:`coupled_loop`: the coupled air-bearing ⇄ heat ⇄ FE loop (spec §8.1);
-* :func:`dynamics_run`: the coupled slider dynamics of a ``dynamics`` workflow (spec §8.4).
+* :func:`dynamics_run`: the coupled slider dynamics of a ``dynamics`` workflow (spec §8.4);
+  :func:`coupled_slider`: the coupled slider of a case on a solved static attitude (spec §9.1).
 """
 from __future__ import annotations
 
@@ -30,8 +31,9 @@ from .errors import ConfigError, InputFileError, Problem
 
 log = logging.getLogger(__name__)
 
-__all__ = ["air_properties", "disk_temperature", "operating_conditions", "static_problem", "cml_case",
-           "cml_static_problem", "body_model", "fe_body", "coupled_loop", "load_protrusion_npz", "dynamics_run"]
+__all__ = ["air_properties", "disk_temperature", "operating_conditions", "static_problem", "air_bearing", "cml_case",
+           "cml_static_problem", "body_model", "fe_body", "coupled_loop", "load_protrusion_npz", "dynamics_run",
+           "coupled_slider"]
 
 
 # --- static air bearing ------------------------------------------------------------------------
@@ -64,6 +66,23 @@ def static_problem(case: Any):
         initial=Attitude(float(s.initial_fh), float(s.initial_pitch), float(s.initial_roll)),
         tolerance=float(s.tolerance), max_iterations=int(s.max_iterations),
         interface=getattr(case, "interface", None))
+
+
+def _problem(case_or_problem: Any):
+    from .airbearing.setup import StaticProblem
+
+    return case_or_problem if isinstance(case_or_problem, StaticProblem) else static_problem(case_or_problem)
+
+
+def air_bearing(case_or_problem: Any, grid=None):
+    """The static air-bearing solver of a case (or of its :func:`static_problem`) on ``grid`` (default:
+    the problem's ``[solver]`` grid): contact-aware with the case's ``[interface]`` when it has contact
+    or adhesion, else the plain air bearing (:func:`tfc.airbearing.setup.make_air_bearing`, spec §6.6);
+    the problem's slip model, face model and shear moment."""
+    from .airbearing.setup import make_air_bearing, make_grid
+
+    pb = _problem(case_or_problem)
+    return make_air_bearing(pb, grid if grid is not None else make_grid(pb.slider, pb.nx, pb.ny, pb.grid_kind))
 
 
 def cml_case(rail: str | Path, run: str | Path, tfcrun: str | Path | None = None):
@@ -286,3 +305,26 @@ def dynamics_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
     slider.reference_from_static(res)
     extras["track"], extras["track_raw"] = track, raw
     return case, setup, slider, res, extras
+
+
+def coupled_slider(case_or_problem: Any, ab, static, interface=None, *, springs: Mapping[str, float] | None = None,
+                   **options: Any):
+    """The coupled 3-DOF slider (:class:`tfc.dynamics.coupled.CoupledSlider`, spec §9.1) of a case on
+    the air bearing ``ab`` and its solved static attitude ``static`` (the reference state): the box
+    body of the case's slider, the case's suspension load with the dynamic springs ``springs``
+    (default: spec Table 5.1) and the per-cell ``interface`` model (an
+    :class:`~tfc.dynamics.interface_forces.InterfaceModel`, or None). ``options`` go to
+    ``CoupledSlider`` (``protrusion``, ``track``, ``reynolds``, ``newmark``, ...)."""
+    from .dynamics.coupled import CoupledSlider, dynamic_suspension
+    from .dynamics.slider_eom import RigidSlider, Suspension
+
+    pb = _problem(case_or_problem)
+    if springs is None:
+        t = Suspension.table_5_1()
+        springs = {"k_z": t.k_z, "c_z": t.c_z, "k_pitch": t.k_pitch, "c_pitch": t.c_pitch, "k_roll": t.k_roll,
+                   "c_roll": t.c_roll}
+    s = pb.slider
+    slider = CoupledSlider(ab, RigidSlider.from_box(s.length, s.width, s.thickness),
+                           dynamic_suspension(pb.suspension, **springs), pb.suspension, interface, **options)
+    slider.reference_from_static(static)
+    return slider
