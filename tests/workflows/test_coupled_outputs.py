@@ -128,22 +128,8 @@ def test_export_metrics_grid_check_and_report(tmp_path, capsys, chromium_images)
     check_report(run, chromium_images)
 
 
-def test_compare_rows_flag_differences_below_the_grid_error(tmp_path, capsys, chromium_images):
-    wf = tmp_path / "cmp.toml"
-    wf.write_text('''workflow = "compare-heat-models"
-case = "builtin:femto-tfc"
-[compare_heat_models]
-powers_mW = [20.0]
-ambient_temperatures_C = [25.0]
-[[compare_heat_models.models]]
-name = "chen"
-model = "chen"
-viscous_heating = false
-[[compare_heat_models.models]]
-name = "ju"
-model = "ju"
-viscous_heating = false
-''')
+def test_compare_rows_flag_differences_below_the_grid_error(tmp_path, capsys, chromium_images, compare_workflow):
+    wf = compare_workflow(powers_mW=[20.0], ambient_temperatures_C=[25.0])
     out = run_json(capsys, "compare-heat-models", str(wf), "--out", str(tmp_path), "--json", *COARSE,
                    "--set", "case.coupling.grid_check=air-bearing", "--set", "case.outputs.vtu=false")
     by = {r["model"]: r for r in out["rows"] if r["status"] == "ok"}   # the 20 mW rows

@@ -18,24 +18,8 @@ def run_json(capsys, *argv):
     return json.loads(capsys.readouterr().out)
 
 
-def test_compare_heat_models(tmp_path, capsys):
-    wf = tmp_path / "cmp.toml"
-    wf.write_text('''workflow = "compare-heat-models"
-case = "builtin:femto-tfc"
-[compare_heat_models]
-powers_mW = [20.0]
-ambient_temperatures_C = [25.0, 50.0]
-baseline = "chen"
-touchdown = false
-[[compare_heat_models.models]]
-name = "chen"
-model = "chen"
-viscous_heating = false
-[[compare_heat_models.models]]
-name = "ju"
-model = "ju"
-viscous_heating = false
-''')
+def test_compare_heat_models(tmp_path, capsys, compare_workflow):
+    wf = compare_workflow(powers_mW=[20.0], ambient_temperatures_C=[25.0, 50.0], baseline="chen", touchdown=False)
     out = run_json(capsys, "compare-heat-models", str(wf), "--out", str(tmp_path), "--json", *COARSE)
     rows = out["rows"]
     assert len(rows) == 4 and out["baseline"] == "chen"
@@ -60,27 +44,13 @@ viscous_heating = false
 
 
 @pytest.mark.slow
-def test_compare_heat_models_up_to_touchdown(tmp_path, capsys):
+def test_compare_heat_models_up_to_touchdown(tmp_path, capsys, compare_workflow):
     """Two models to touch-down (coarse): a touch-down power per model, the touch-down rows and
     their difference to the baseline."""
-    wf = tmp_path / "cmp.toml"
-    wf.write_text('''workflow = "compare-heat-models"
-case = "builtin:femto-tfc"
-[compare_heat_models]
-powers_mW = [0.0, 30.0, 90.0]
-baseline = "chen"
-tolerance_mW = 1.0
-threshold_nm = 1.0   # a glide-height-like threshold: the last nm to contact costs (coarse) 100s of mW
-[[compare_heat_models.models]]
-name = "chen"
-model = "chen"
-viscous_heating = false
-[[compare_heat_models.models]]
-name = "zhang-continuum"
-model = "zhang"
-conduction = "continuum"
-viscous_heating = true
-''')
+    models = ({"name": "chen", "model": "chen", "viscous_heating": False},
+              {"name": "zhang-continuum", "model": "zhang", "conduction": "continuum", "viscous_heating": True})
+    # threshold 1 nm, a glide-height-like threshold: the last nm to contact costs (coarse) 100s of mW
+    wf = compare_workflow(models, powers_mW=[0.0, 30.0, 90.0], baseline="chen", tolerance_mW=1.0, threshold_nm=1.0)
     out = run_json(capsys, "compare-heat-models", str(wf), "--out", str(tmp_path), "--json", *COARSE)
     td = {r["model"]: r for r in out["touchdown"]}
     assert set(td) == {"chen", "zhang-continuum"}
