@@ -7,12 +7,14 @@ wall_s (attitude solve incl. grid set-up), peak_rss_MB (resource.getrusage high-
 fresh process per grid, so each grid's figure is its own; the 769² target is ≤ 700 MB, issue 17)
 and import_rss_MB (the same process before the solve: interpreter, numpy, scipy, tfc),
 factorizations (sparse LUs of the Reynolds Jacobian in the whole attitude solve; lu_nnz: nnz(L + U)
-of the last, the SuperLU factor whose build alone peaks at ≈ 15 bytes per entry; ``--chord R``:
+of the last, the SuperLU factor whose build alone peaks at ≈ 15 bytes per entry, or with the AMG
+solver the entries of its multigrid hierarchy), linear_solver (``--linear-solver``: "auto" = the
+LU up to 300 k unknowns, AMG-preconditioned BiCGStab above, i.e. at 769²; "lu"; "amg"), ``--chord R``:
 chord steps in the pressure solves, ``newton_pressure(chord_ratio=R)``, issue 18 item 4) and the
 load average.
 
     .venv/bin/python benchmarks/static_airbearing.py [--grids 129,193,257,385] [--grid-kind graded]
-        [--profile 193] [--chord 0.25]
+        [--profile 193] [--chord 0.25] [--linear-solver auto|lu|amg]
 """
 from __future__ import annotations
 
@@ -29,6 +31,7 @@ REF = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "cml
 
 
 def main(argv=None) -> int:
+    from tfc.airbearing.reynolds import resolve_linear_solver
     from tfc.airbearing.setup import solve_static
     from tfc.assembly import cml_static_problem
 
@@ -44,6 +47,8 @@ def main(argv=None) -> int:
     ap.add_argument("--profile", type=int, default=None, help="cProfile one grid size and print the top entries")
     ap.add_argument("--chord", type=float, default=None,
                     help="chord steps in the pressure solves at this contraction ratio (default: plain Newton)")
+    ap.add_argument("--linear-solver", default="auto", choices=("auto", "lu", "amg"),
+                    help="linear solver of the Reynolds Newton steps (default: LU up to 300 k unknowns, AMG above)")
     ap.add_argument("--in-process", action="store_true",
                     help="solve every grid in this process (peak RSS is then the largest so far)")
     a = ap.parse_args(argv)
@@ -53,7 +58,7 @@ def main(argv=None) -> int:
     if rail is None or run is None:
         print(json.dumps({"skipped": f"{ref} not found"}))
         return 0
-    base = cml_static_problem(rail, run)
+    base = dataclasses.replace(cml_static_problem(rail, run), linear_solver=a.linear_solver)
     if a.slip_model:
         base = dataclasses.replace(base, slip_model=a.slip_model)
     if a.face_model:
@@ -100,6 +105,7 @@ def main(argv=None) -> int:
         s = res.summary()
         row = {"grid": s["grid"], "grid_kind": a.grid_kind, "face_model": pb.face_model, "n_sub": pb.n_sub,
                "shear_moment": pb.shear_moment, "slip_model": s["slip_model"],
+               "linear_solver": resolve_linear_solver(pb.linear_solver, (n - 2) * (n - 2)),
                "fh_nm": s["fh_nm"], "pitch_urad": s["pitch_urad"], "roll_urad": s["roll_urad"],
                "min_spacing_nm": s["min_spacing_nm"], "transducer_fh_nm": s["poi_fh_nm"][0] if s["poi_fh_nm"] else None,
                "iterations": s["iterations"], "newton_iterations": s["newton_iterations"],

@@ -46,6 +46,9 @@ class StaticProblem:
     #: include the moment of the ABS shear force about the pivot (on the back face, a lever arm of
     #: the slider thickness) in the pitch/roll balance, as CML Air does (tfc.airbearing.shear.ShearMoment)
     shear_moment: bool = True
+    #: linear solver of the Reynolds Newton steps (tfc.airbearing.reynolds.LINEAR_SOLVERS); "auto":
+    #: sparse LU up to AMG_MIN_UNKNOWNS interior nodes, AMG-preconditioned GMRES above (memory)
+    linear_solver: str = "auto"
 
     def describe(self) -> dict:
         c, s = self.conditions, self.suspension
@@ -99,11 +102,12 @@ def make_air_bearing(pb: StaticProblem, grid: ABSGrid) -> StaticAirBearing:
         from .contact_static import ContactAwareAirBearing
 
         return ContactAwareAirBearing(pb.slider, grid, pb.conditions, pb.slip_model, interface=pb.interface,
-                                      face_model=pb.face_model, n_sub=pb.n_sub, shear_moment=pb.shear_moment)
+                                      face_model=pb.face_model, n_sub=pb.n_sub, shear_moment=pb.shear_moment,
+                                      linear_solver=pb.linear_solver)
     from .steady import StaticAirBearing
 
     return StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model, face_model=pb.face_model, n_sub=pb.n_sub,
-                            shear_moment=pb.shear_moment)
+                            shear_moment=pb.shear_moment, linear_solver=pb.linear_solver)
 
 
 def _attitude(pb: StaticProblem, ab: StaticAirBearing, initial: Attitude, added_height, p_init) -> StaticResult:

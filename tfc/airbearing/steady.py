@@ -20,7 +20,7 @@ from ..progress import VERBOSE, progress
 from .conditions import Attitude, OperatingConditions, SuspensionLoad
 from .flow_factors import FlowFactor, get_slip_model
 from .reynolds import (CrashWatch, FluxNetwork, NewtonInfo, check_spacing, face_fluxes, factorize, newton_pressure,
-                       series_face_fluxes)
+                       resolve_linear_solver, series_face_fluxes)
 from .shear import ShearMoment
 from ..threads import blas_limited
 
@@ -85,6 +85,12 @@ class StaticAirBearing:
         "series": ``n_sub`` sub-segments along the flow direction, each with its cross-face mean
         spacing, combined exactly in series (:func:`~tfc.airbearing.reynolds.series_face_fluxes`),
         which resolves rail edges inside a cell to Δ/n_sub (spec §6.4).
+    linear_solver : {"auto", "lu", "amg"}
+        The Newton steps' linear solves: sparse LU, or BiCGStab preconditioned by a smoothed-aggregation
+        multigrid cycle (:class:`~tfc.airbearing.reynolds.AMGKrylovSolve`, a fraction of the LU's
+        memory on fine grids); "auto": the LU up to
+        :data:`~tfc.airbearing.reynolds.AMG_MIN_UNKNOWNS` interior nodes, AMG above. Both converge
+        to the same discrete solution (within the Newton tolerance).
     tol : float
         Pressure Newton tolerance: max |CV net flux| ≤ tol × the largest face flux.
     shear_moment : bool
@@ -95,7 +101,8 @@ class StaticAirBearing:
 
     def __init__(self, slider: Any, grid: ABSGrid, conditions: OperatingConditions,
                  slip_model: str | FlowFactor = "fk-wb2", *, n_sub: int = 4, tol: float = 1e-10,
-                 max_newton: int = 80, face_model: str = "series", shear_moment: bool = True):
+                 max_newton: int = 80, face_model: str = "series", shear_moment: bool = True,
+                 linear_solver: str = "auto"):
         self.slider, self.grid, self.cond = slider, grid, conditions
         self.model = get_slip_model(slip_model) if isinstance(slip_model, str) else slip_model
         self.slip_model_name = self.model.name
@@ -107,6 +114,7 @@ class StaticAirBearing:
         if abs(grid.length - self.L) > 1e-9 * self.L or abs(grid.width - self.W) > 1e-9 * self.W:
             raise ValueError(f"grid {grid.length}x{grid.width} m does not match the slider {self.L}x{self.W} m")
         self._build(int(n_sub))
+        self.net.linear_solver = resolve_linear_solver(linear_solver, self.n)
         self.shear_moment = bool(shear_moment)
         self.pivot_height = float(getattr(slider, "thickness", 0.0) or 0.0) if self.shear_moment else 0.0
         Ux, Uy = conditions.velocity(self.X, self.Y, self.L, self.W)
@@ -145,14 +153,14 @@ class StaticAirBearing:
                                  np.broadcast_to(g.cv_dx[1:-1][:, None], (ni, ny - 1)).ravel()])
         self.delta = np.concatenate([np.broadcast_to(np.diff(x)[:, None], (nx - 1, nj)).ravel(),
                                      np.broadcast_to(np.diff(y)[None, :], (ni, ny - 1)).ravel()])
-        self.face_x = np.concatenate([xcx.ravel(), xcy.ravel()])
-        self.face_y = np.concatenate([ycx.ravel(), ycy.ravel()])
+        face_x = np.concatenate([xcx.ravel(), xcy.ravel()])   # face centres: only for face_basis
+        face_y = np.concatenate([ycx.ravel(), ycy.ravel()])
         self.face_offset = np.concatenate([ox.ravel(), oy.ravel()])
         ux, _ = self.cond.velocity(xcx, ycx, self.L, self.W)
         _, uy = self.cond.velocity(xcy, ycy, self.L, self.W)
         self.Un = np.concatenate([np.broadcast_to(ux, xcx.shape).ravel(), np.broadcast_to(uy, xcy.shape).ravel()])
-        self.face_basis = np.stack([np.ones_like(self.face_x), self.L - self.face_x,
-                                    0.5 * self.W - self.face_y], axis=1)
+        self.face_basis = np.stack([np.ones_like(face_x), self.L - face_x, 0.5 * self.W - face_y], axis=1)
+        del face_x, face_y
         # only faces whose dual cell contains a rail edge keep their sub-cells (m along the
         # flow, in series, × m across, in parallel); elsewhere the single-segment flux with the
         # mean spacing is second order already
@@ -359,7 +367,8 @@ class StaticAirBearing:
         ff = self.flux_function(hf, want_dh=True)(*self.net.gather(sol.P_int))
         C = self.net.sensitivity(ff, self.face_basis)
         if sol.lu is None:  # released to save memory (one LU alive at a time): factorize again
-            sol.lu = factorize(self.net.jacobian(ff), "attitude sensitivity", order=self.net.order)
+            sol.lu = factorize(self.net.jacobian(ff), "attitude sensitivity", order=self.net.order,
+                               solver=self.net.linear_solver)
         return -sol.lu.solve(C)
 
     def shear_torques(self, sol: PressureSolution) -> np.ndarray:
@@ -502,6 +511,8 @@ class StaticAirBearing:
                 best = None
                 for _ in range(6):
                     qn = q + alpha * dq
+                    if best is not None:  # one LU alive at a time: K refactorizes if this trial stays best
+                        best[2].lu = None
                     try:
                         # inexact inner solves while the attitude is far from equilibrium
                         sn, fn, en = evaluate(qn, sol.p, max(ptol, min(1e-4, 1e-4 * res)))
@@ -511,8 +522,6 @@ class StaticAirBearing:
                     newton_total += sn.info.iterations
                     rn = float(np.sum(np.abs(en)))
                     if best is None or rn < best[0]:
-                        if best is not None:
-                            best[2].lu = None  # a worse trial's LU is not needed
                         best = (rn, qn, sn, fn, en)
                     else:
                         sn.lu = None
@@ -555,7 +564,7 @@ class StaticAirBearing:
             p[1:-1, 1:-1] = Pv.reshape(self.grid.nx - 2, self.grid.ny - 2) * p0
             return p
 
-        def state(Pv, qv):
+        def state(Pv, qv, want_dh=True):
             att = Attitude(*qv)
             check_spacing(self.spacing(att, added_height), hist, " (bordered Newton)")
             hf = self.face_spacing(att, added_height)
@@ -565,7 +574,7 @@ class StaticAirBearing:
                 if hs.size:
                     check_spacing(hs, hist, " (face sub-cell)")
                 hf = (hf, hs)
-            ff = self.flux_function(hf, want_dh=True)(*self.net.gather(Pv))
+            ff = self.flux_function(hf, want_dh=want_dh)(*self.net.gather(Pv))
             R = self.net.residual(ff.F)
             tp, tr, _, _ = susp.torques(qv[1], qv[2])
             E = (Gu @ (Pv - 1.0) + np.array([-F0, tp, tr])) / scale
@@ -599,9 +608,14 @@ class StaticAirBearing:
                 raise ConvergenceError("static attitude", hist,
                                        f"residual {res:.3e} > tolerance {tol:.1e} (bordered Newton)")
             lu = sol.lu = None  # one LU alive at a time (the caller refactorizes if it resumes)
-            lu = factorize(self.net.jacobian(ff), "bordered Newton", hist, self.net.order)
-            nfac += 1
+            if ff.dF_dq is None and ff.dF_dh.size == 0:  # an accepted trial: its derivatives now (same values)
+                ff = self.flux_function(hf, want_dh=True)(*self.net.gather(P))
+            J = self.net.jacobian(ff)
             C = self.net.sensitivity(ff, self.face_basis)
+            ff = None  # face fluxes and their attitude derivatives: no longer needed (memory)
+            lu = factorize(J, "bordered Newton", hist, self.net.order, solver=self.net.linear_solver)
+            del J
+            nfac += 1
             u0 = lu.solve(-R)
             V = lu.solve(C)
             _, _, dtp, dtr = susp.torques(q[1], q[2])
@@ -631,8 +645,9 @@ class StaticAirBearing:
             best = None
             for _ in range(10):
                 Pn, qn = P + alpha * dP, q + alpha * dq
-                try:
-                    st = state(Pn, qn)
+                st = None
+                try:  # the trials' merit needs no derivatives (memory: ~5 face arrays less per trial)
+                    st = state(Pn, qn, want_dh=False)
                 except CrashError:
                     alpha *= 0.5
                     continue
@@ -645,3 +660,4 @@ class StaticAirBearing:
             if best is None or best[0] >= merit:
                 raise ConvergenceError("static attitude (bordered)", hist, "no decrease along the Newton step")
             _, P, q, (hf, ff, R, E) = best
+            best = st = None
