@@ -5,14 +5,18 @@ The case is the CML flying-td slider (``Rail.dat``, ``Run.dat``, ``TFCrun_model1
 W/(m² K), back fixed, 25 °C reference) with the Chen heat-transfer model. The frozen ABS load is
 that of the slider flying on the ANSYS protrusion at 70 mW (``abs_load = "target"``, see
 :mod:`tfc.workflows.fit_body`); the body is ``femto-cml``'s layout with the five free parameters
-below; the fitted body is verified in one full coupled run at 70 mW.
+below. The fit has two levels, both in one workflow run: a least-squares fit on the coarse mesh
+(resolution 0.5, finite-difference Jacobians), then steps on the default mesh (1.0) from its
+result with the coarse Jacobian held fixed (one body solve per step; the coarse mesh alone leaves
+the peak ~2 % off at 1.0). The fitted body is verified in one full coupled run at 70 mW. The run
+is deterministic: ``--write-data`` writes exactly what the fit found, nothing is chosen by hand.
 
 Prints one JSON line per figure (evaluations, wall time, every residual of the fit and of the
 coupled verification). ``--write-data`` also rewrites ``tfc/builtin/bodies/femto-cml.toml``
 (the preset's defaults and the fit record). The run record (fitted_body.toml, fit.json,
 fit_maps.png, fit_profiles.png, verify_*.png) goes to ``--out`` (default ./results).
 
-    python benchmarks/fit_body.py [--grid 129] [--stages 0.5:30,1.0:12] [--write-data] [--start K=V,...]
+    python benchmarks/fit_body.py [--grid 129] [--coarse 0.5:42] [--fine 1.0:6] [--write-data] [--start K=V,...]
 
 Wall times depend on the machine load (the development machine is shared).
 """
@@ -35,23 +39,24 @@ FIXED = {
     "heater_thickness_um": 1.0,     # effective heater film (its x extent hardly matters; keeps the mesh sane)
     "heater_recess_um": 3.0,        # spec §13 sample
     "heater_x_offset_um": -1.0,     # heater 1 µm on the leading side of the transducer, behind the block
-    "writer_length_um": 24.0,
+    "heater_height_um": 10.5,       # the heater's extent into the body; every earlier fit left it at 10.4-10.5
     "trailing_margin_um": 1.0,
     "mesh_max_aspect": 20000.0,
     "metal_structures": True,       # NiFe shield and pole around the transducer, Cu coil behind the block
     "shield_thickness_um": 2.0,     # reader shields (S1 + S2) 2 µm, write pole 1 µm: the ANSYS dome's
     "pole_thickness_um": 1.0,       # peak 1.7 µm on the leading side of the transducer (docs/fem.md)
 }
-#: Free parameters: [lower, upper, start] in display units. The starts are the fit of the body
-#: without its metal structures (itself started from an exploratory fit; docs/fem.md).
+#: Free parameters: [lower, upper, start] in display units. The metal block's length along x
+#: sets the dome's x width against its peak (the NiFe layers sharpen the dome along x); the
+#: starts are the previous, 24 µm-block set (docs/fem.md, Calibration).
 FREE = {
-    "overcoat_thickness_um": [26.0, 45.0, 26.55],
-    "writer_width_um": [10.0, 60.0, 33.95],
-    "writer_height_um": [5.0, 60.0, 14.72],
-    "heater_width_um": [8.0, 40.0, 18.93],
-    "heater_height_um": [2.0, 40.0, 10.35],
+    "overcoat_thickness_um": [26.0, 45.0, 26.22],
+    "writer_length_um": [16.0, 40.0, 24.0],
+    "writer_width_um": [10.0, 60.0, 32.82],
+    "writer_height_um": [5.0, 60.0, 21.4],
+    "heater_width_um": [8.0, 40.0, 32.37],
 }
-STAGES = "0.5:30,1.0:12"
+COARSE, FINE = "0.5:42", "1.0:6"
 
 
 def emit(name, value, unit, **extra):
@@ -61,9 +66,9 @@ def emit(name, value, unit, **extra):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--grid", type=int, default=129, help="air-bearing grid (nodes per side, graded)")
-    ap.add_argument("--stages", default=STAGES,
-                    help="fit stages RESOLUTION:MAX_EVALUATIONS, each from the previous result (default: "
-                         "a fast fit at mesh resolution 0.5, then a short one at the default 1.0)")
+    ap.add_argument("--coarse", default=COARSE, help="coarse level RESOLUTION:MAX_EVALUATIONS (full fit)")
+    ap.add_argument("--fine", default=FINE, help="fine level RESOLUTION:MAX_EVALUATIONS (steps with the "
+                    "coarse Jacobian; the default mesh resolution 1.0 is what a user of the preset gets)")
     ap.add_argument("--out", default=None)
     ap.add_argument("--no-verify", action="store_true")
     ap.add_argument("--write-data", action="store_true", help="rewrite tfc/builtin/bodies/femto-cml.toml")
@@ -89,23 +94,18 @@ def main() -> None:
     for item in (a.start.split(",") if a.start else []):
         k, v = item.split("=")
         free[k][2] = float(v)
-    stages = [(float(r), int(n)) for r, n in (st.split(":") for st in a.stages.split(","))]
-    starts = []
-    for k, (resolution, evaluations) in enumerate(stages):
-        last = k == len(stages) - 1
-        starts.append({key: v[2] for key, v in free.items()})
-        doc = {"workflow": "fit-body", "case": case,
-               "fit_body": {"target": str(REF / "ansys_protrusion_70mW.npz"), "power_mW": 70.0, "free": free,
-                            "abs_load": "target", "mesh_resolution": resolution,
-                            "max_evaluations": evaluations, "verify": last and not a.no_verify}}
-        t0 = time.perf_counter()
-        res = run_workflow(doc, base_dir=ROOT, out_root=a.out)
-        fit = json.loads((res.run_dir / "fit.json").read_text())
-        report(fit, {"stage": k + 1, "grid": f"{a.grid}x{a.grid}", "mesh_resolution": resolution,
-                     "run_dir": str(res.run_dir)}, time.perf_counter() - t0)
-        free = {key: [v[0], v[1], fit["parameters"][key]] for key, v in free.items()}
+    (rc, nc), (rf, nf) = ((float(r), int(n)) for r, n in (st.split(":") for st in (a.coarse, a.fine)))
+    doc = {"workflow": "fit-body", "case": case,
+           "fit_body": {"target": str(REF / "ansys_protrusion_70mW.npz"), "power_mW": 70.0, "free": free,
+                        "abs_load": "target", "coarse_mesh_resolution": rc, "coarse_evaluations": nc,
+                        "mesh_resolution": rf, "max_evaluations": nf, "verify": not a.no_verify}}
+    t0 = time.perf_counter()
+    res = run_workflow(doc, base_dir=ROOT, out_root=a.out)
+    fit = json.loads((res.run_dir / "fit.json").read_text())
+    report(fit, {"grid": f"{a.grid}x{a.grid}", "mesh_resolution": rf, "coarse_mesh_resolution": rc,
+                 "run_dir": str(res.run_dir)}, time.perf_counter() - t0)
     if a.write_data:
-        write_data(fit, res.run_dir, a, stages, starts)
+        write_data(fit, res.run_dir, a, doc["fit_body"])
 
 
 def report(fit: dict, tags: dict, wall: float) -> None:
@@ -125,7 +125,7 @@ def report(fit: dict, tags: dict, wall: float) -> None:
     emit("peak_memory", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "MiB", **tags)
 
 
-def write_data(fit: dict, run_dir: Path, a, stages: list, starts: list) -> None:
+def write_data(fit: dict, run_dir: Path, a, protocol: dict) -> None:
     """The femto-cml preset: fixed layout + fitted values, and the fit record (metrics, residuals)."""
     import tomli_w
 
@@ -137,20 +137,25 @@ def write_data(fit: dict, run_dir: Path, a, stages: list, starts: list) -> None:
     doc = {
         "body": {"name": "femto-cml",
                  "description": "CML flying-td femto slider body (AlTiC, alumina overcoat, effective writer "
-                                "block, heater) fitted to the public ANSYS protrusion at 70 mW",
+                                "block with NiFe shield and pole and a Cu coil, heater) fitted to the public "
+                                "ANSYS protrusion at 70 mW",
                  "defaults": defaults},
         "fit": {"target": "cml-femto-flyingtd/ansys_protrusion_70mW.npz (../shared/reference)",
                 "case": "Rail.dat, Run.dat, TFCrun_model1.dat; heat model chen; frozen ABS load of the "
                         "slider flying on the target",
                 "power_mW": 70, "air_bearing_grid": f"{a.grid}x{a.grid} graded",
-                "mesh_resolution": stages[-1][0],
+                "mesh_resolution": protocol["mesh_resolution"],
                 "script": "python benchmarks/fit_body.py --write-data"
-                          + (f" --stages {a.stages}" if a.stages != STAGES else "")
+                          + (f" --coarse {a.coarse}" if a.coarse != COARSE else "")
+                          + (f" --fine {a.fine}" if a.fine != FINE else "")
                           + (f" --start {a.start}" if a.start else ""),
                 "free": {k: v[:2] for k, v in FREE.items()},
-                "stages": [{"mesh_resolution": r, "max_evaluations": n, "start": st}
-                           for (r, n), st in zip(stages, starts)],
-                "evaluations_last_stage": fit["evaluations"], "wall_s_last_stage": round(fit["wall_s"], 1),
+                "start": {k: v[2] for k, v in protocol["free"].items()},
+                "levels": {"coarse_mesh_resolution": protocol["coarse_mesh_resolution"],
+                           "coarse_evaluations": protocol["coarse_evaluations"],
+                           "mesh_resolution": protocol["mesh_resolution"],
+                           "max_evaluations": protocol["max_evaluations"]},
+                "evaluations": fit["evaluations"],
                 "optimizer_message": fit["message"],
                 "metrics": {k: round(float(fit["metrics"][k]), 5) for k in keep},
                 "accepted": fit["accepted"]},

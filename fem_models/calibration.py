@@ -378,6 +378,9 @@ class FitResult:
     model_map: np.ndarray | None = None        # on the full target grid, m
     start_map: np.ndarray | None = None
     summary: dict = field(default_factory=dict)  # SliderBody solution summary at the fit
+    #: Jacobian of the residual vector in the unit box at the optimizer's last point (for a
+    #: finer stage started here, :class:`BodyFit` ``jacobian``)
+    jacobian: np.ndarray | None = None
 
     def overrides(self) -> dict[str, float]:
         """The fitted values as body overrides (display-unit keys; 4 significant digits)."""
@@ -416,6 +419,12 @@ class BodyFit:
     diff_step : float
         Finite-difference step as a fraction of each parameter's range (large enough to see
         through the small jumps that remeshing makes).
+    jacobian : ndarray, optional
+        A fixed Jacobian of the residual vector in the unit box (``FitResult.jacobian`` of a fit of
+        the same parameters on a coarser mesh). The optimizer then takes its steps with it and
+        each iteration costs one body solve instead of ``n + 1`` (a two-level fit: the coarse mesh
+        gives the sensitivities, the fine mesh the residuals, whose mesh offset the coarse fit
+        leaves; the steps still decrease the fine objective, the trust region sees to that).
 
     Raises
     ------
@@ -427,7 +436,7 @@ class BodyFit:
     def __init__(self, make_body: Callable[[dict], Any], target: ProtrusionTarget, power: float, abs_load,
                  free: list[FreeParameter], *, body_options: Mapping[str, Any] | None = None,
                  tolerances: Mapping[str, float] | None = None, max_evaluations: int = 60,
-                 fit_nodes: int = 101, diff_step: float = 0.03) -> None:
+                 fit_nodes: int = 101, diff_step: float = 0.03, jacobian: np.ndarray | None = None) -> None:
         self.make_body = make_body
         self.target = target
         self.power = float(power)
@@ -437,9 +446,11 @@ class BodyFit:
         self.tolerances = {**DEFAULT_TOLERANCES, **(tolerances or {})}
         self.max_evaluations = int(max_evaluations)
         self.diff_step = float(diff_step)
+        self.jacobian = None if jacobian is None else np.asarray(jacobian, float)
         self.history: list[dict] = []
         self._penalty: np.ndarray | None = None
         self._cache: dict[tuple, tuple[np.ndarray, dict, dict]] = {}
+        self._solved: tuple[tuple, Any, Any] | None = None  # last (values, SliderBody, solution)
         self.check()
         self.fit_target = target.subsampled(fit_nodes)
         self._target_cap = cap_centroid(self.fit_target.x, self.fit_target.y, self.fit_target.protrusion)
@@ -450,8 +461,9 @@ class BodyFit:
         p: list[Problem] = []
         if not (math.isfinite(self.power) and self.power > 0):
             p.append(Problem("fit_body.power_mW", "the heater power must be finite and > 0", self.power * 1e3))
-        if self.max_evaluations < 2 * len(self.free) + 2:
-            p.append(Problem("fit_body.max_evaluations", f"need at least {2 * len(self.free) + 2} for "
+        need = 3 if self.jacobian is not None else 2 * len(self.free) + 2
+        if self.max_evaluations < need:
+            p.append(Problem("fit_body.max_evaluations", f"need at least {need} for "
                              f"{len(self.free)} parameters", self.max_evaluations))
         if p:
             raise ConfigError(p)
@@ -492,14 +504,20 @@ class BodyFit:
         from .solver import SliderBody
 
         tgt = target or self.fit_target
-        key = (id(tgt),) + tuple(round(float(values[f.key]), 10) for f in self.free)
+        vkey = tuple(round(float(values[f.key]), 10) for f in self.free)
+        key = (id(tgt),) + vkey
         if key in self._cache:
             return self._cache[key]
         t0 = time.perf_counter()
-        body = self.make_body(dict(values))
-        window = tgt.window(body.length, body.width)
-        sb = SliderBody(body, window=window, cache=False, **self.body_options)
-        sol = sb.solve(self.power, self.abs_load)
+        # the same body on the other target (fit subset / full map) reuses its solution
+        if self._solved is not None and self._solved[0] == vkey:
+            _, sb, sol = self._solved
+        else:
+            body = self.make_body(dict(values))
+            sb = SliderBody(body, window=tgt.window(body.length, body.width), cache=False, **self.body_options)
+            sol = sb.solve(self.power, self.abs_load)
+            self._solved = (vkey, sb, sol)
+        window = tgt.window(sb.body.length, sb.body.width)
         prot = sb.protrusion_on(ABSGrid(tgt.x, tgt.y), sol, window=window).relative
         metrics = compare_maps(tgt.x, tgt.y, prot, tgt.protrusion)
         summary = sol.summary()
@@ -549,9 +567,12 @@ class BodyFit:
         _, start_metrics, _ = self.evaluate(start_vals, self.target)
         n = len(self.free)
         # each iteration costs one evaluation plus n for the forward-difference Jacobian (which
-        # max_nfev does not count); two more solve the full target at the start and at the end
-        max_nfev = max(1, (self.max_evaluations - 2) // (n + 1))
-        res = least_squares(self.residuals, s0, bounds=(np.zeros(n), np.ones(n)), method="trf",
+        # max_nfev does not count), or one with a fixed Jacobian; one more solves the end point
+        if self.jacobian is None:
+            max_nfev, jac = max(1, (self.max_evaluations - 2) // (n + 1)), "2-point"
+        else:
+            max_nfev, jac = max(1, self.max_evaluations - 2), (lambda s: self.jacobian)
+        res = least_squares(self.residuals, s0, bounds=(np.zeros(n), np.ones(n)), method="trf", jac=jac,
                             diff_step=self.diff_step, x_scale=1.0, max_nfev=max_nfev,
                             xtol=1e-3, ftol=1e-4, gtol=1e-6)
         # report (and evaluate) the values as they are written into a case: 4 significant digits
@@ -563,4 +584,4 @@ class BodyFit:
                          accepted=acceptance(metrics, self.tolerances),
                          evaluations=len(self.history), wall_s=time.perf_counter() - t0,
                          message=str(res.message), history=list(self.history), model_map=prot,
-                         start_map=start_map, summary=summary)
+                         start_map=start_map, summary=summary, jacobian=np.array(res.jac))

@@ -269,3 +269,29 @@ def test_cli_fit_body_verify_runs_one_coupled_equilibrium(tmp_path, capsys):
     assert np.isfinite(fit["verify"]["rms_over_peak"]) and fit["verify"]["model_peak_nm"] > 0
     assert fit["verify_flying"]["fh_transducer_nm"] < fit["verify_flying"]["fh_transducer_0mW_nm"]
     assert (run / "verify_maps.png").is_file() and (run / "verify_profiles.png").is_file()
+
+
+def test_two_level_fit_steps_on_the_fine_mesh_with_the_coarse_jacobian():
+    # the coarse mesh (resolution 0.15) leaves a mesh offset the fine level (0.25, the target's)
+    # removes in a few single-solve steps with the coarse fit's Jacobian
+    from tfc.workflows.fit_body import _two_level
+
+    target = synthetic_target({"heater_recess_um": 4.0})
+    free = parse_free_parameters({"heater_recess_um": [1.0, 8.0, 2.0]})
+
+    def coarse_body(values):
+        return make_body({**values, "mesh_resolution": 0.15})
+
+    coarse = BodyFit(coarse_body, target, 0.05, AbsLoad(htc=1e5), free, max_evaluations=20, diff_step=0.02)
+    fine = BodyFit(make_body, target, 0.05, None, free, max_evaluations=5, diff_step=0.02,
+                   jacobian=np.zeros((1, 1)))
+    fine.abs_load = AbsLoad(htc=1e5)
+    res = _two_level(coarse, fine)
+    assert res.parameters["heater_recess_um"] == pytest.approx(4.0, abs=0.1)
+    assert res.metrics["rms_over_peak"] < 0.005
+    stages = [h["stage"] for h in res.history]
+    n_fine = stages.count("fine")
+    assert 2 <= n_fine <= 5 and stages[:len(stages) - n_fine] == ["coarse"] * (len(stages) - n_fine)
+    assert res.evaluations == len(res.history) and res.start["heater_recess_um"] == 2.0
+    # the coarse level alone misses the fine target by more than the two-level fit
+    assert abs(coarse.history[-1]["peak_error"]) > abs(res.metrics["peak_error"])

@@ -11,6 +11,12 @@ the parameters to free with their bounds, and the ABS thermal load the fit holds
   itself implies. Then one body evaluation is a remesh + conduction + elastic solve.
 * ``abs_load = "uniform"``: a uniform film coefficient ``abs_htc_W_m2K`` (cheap, no air bearing).
 
+With ``coarse_mesh_resolution`` the fit has two levels: a full fit (finite-difference
+Jacobians) on the coarse mesh, then steps on the ``mesh_resolution`` mesh from its result with its
+last Jacobian held fixed — the coarse mesh gives the sensitivities, the fine mesh the residuals
+(the mesh offset of the coarse fit, ~2 % on the ANSYS peak between resolutions 0.5 and 1.0), each
+fine step one body solve (:class:`fem_models.calibration.BodyFit` ``jacobian``).
+
 Everything is checked before any solve: the target's shape, values and extent against the
 slider, the parameter names and bounds, and the body at the corners of the bounds
 (:class:`fem_models.calibration.BodyFit`). With ``verify = true`` the fitted body then runs one
@@ -53,6 +59,11 @@ PROTOCOL = Section("fit_body", "Body calibration against a target protrusion map
     F("abs_htc_W_m2K", "float", 1e5, "Film coefficient for abs_load = 'uniform'.", min=0.0),
     F("mesh_resolution", "float", 0.5, "Mesh refinement factor of the body during the fit.", min=0.05, max=4.0),
     F("max_evaluations", "int", 60, "Body solves allowed (finite-difference Jacobians included).", min=4, max=2000),
+    F("coarse_mesh_resolution", "float", None, "Two-level fit: first fit at this (coarser) mesh resolution, then "
+      "refine at mesh_resolution with the coarse fit's Jacobian (one body solve per step).", min=0.05, max=4.0,
+      nullable=True),
+    F("coarse_evaluations", "int", 40, "Body solves allowed to the coarse stage of a two-level fit.", min=4,
+      max=2000),
     F("fit_nodes", "int", 81, "Target nodes per axis the objective uses (the reported metrics use all).",
       min=5, max=4001),
     F("diff_step", "float", 0.03, "Finite-difference step, fraction of each parameter's range.",
@@ -154,8 +165,14 @@ def run_fit_body_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=Non
     tol = {"rms": proto.rms_tolerance, "peak": proto.peak_tolerance, "width": proto.width_tolerance,
            "position": proto.position_tolerance}
     # every check (target, names, bounds, body at the corners) before any solve
+    coarse = None
+    if proto.coarse_mesh_resolution is not None:
+        coarse = BodyFit(case_body_factory(case, proto.coarse_mesh_resolution)[0], target, power, None, free,
+                         body_options=body_options(case), tolerances=tol, max_evaluations=proto.coarse_evaluations,
+                         fit_nodes=proto.fit_nodes, diff_step=proto.diff_step)
     fit = BodyFit(make_body, target, power, None, free, body_options=body_options(case), tolerances=tol,
-                  max_evaluations=proto.max_evaluations, fit_nodes=proto.fit_nodes, diff_step=proto.diff_step)
+                  max_evaluations=proto.max_evaluations, fit_nodes=proto.fit_nodes, diff_step=proto.diff_step,
+                  jacobian=None if coarse is None else np.zeros((1, len(free))))
     config = {"workflow": "fit-body", "case": case.resolved(), "fit_body": disp,
               "fit_body_resolved": {"body_model": model_name, "power_mW": power * 1e3, "target": str(tpath),
                                     "target_sha256": hashlib.sha256(tpath.read_bytes()).hexdigest(),
@@ -174,7 +191,7 @@ def run_fit_body_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=Non
                 fit.abs_load = AbsLoad(htc=proto.abs_htc)
                 load_info = {"htc_W_m2K": proto.abs_htc}
         with rec.stage("fit"):
-            result = fit.run()
+            result = fit.run() if coarse is None else _two_level(coarse, fit)
         verify = None
         if proto.verify:
             with rec.stage("verify"):
@@ -225,6 +242,22 @@ def run_fit_body_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=Non
                                                                     "fwhm_y_error", "rms_over_peak")}
         rec.write_json("summary.json", headline)
     return WorkflowResult(rec.path, headline)
+
+
+def _two_level(coarse, fine):
+    """Coarse fit, then the fine fit from its result with its Jacobian (module docstring); one
+    :class:`~fem_models.calibration.FitResult` over both (history rows tagged by ``stage``)."""
+    from dataclasses import replace
+
+    coarse.abs_load = fine.abs_load
+    first = coarse.run()
+    fine.free = [replace(f, start=first.parameters[f.key]) for f in fine.free]
+    fine.jacobian = first.jacobian
+    second = fine.run()
+    history = [{"stage": "coarse", **h} for h in first.history] + [{"stage": "fine", **h} for h in second.history]
+    return replace(second, start=first.start, start_metrics=first.start_metrics, start_map=first.start_map,
+                   evaluations=first.evaluations + second.evaluations, wall_s=first.wall_s + second.wall_s,
+                   message=f"coarse: {first.message}; fine: {second.message}", history=history)
 
 
 def _verify(case, make_body, result, target, power: float, tol: Mapping[str, float]) -> dict[str, Any]:
