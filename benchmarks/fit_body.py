@@ -104,6 +104,7 @@ def main() -> None:
     fit = json.loads((res.run_dir / "fit.json").read_text())
     report(fit, {"grid": f"{a.grid}x{a.grid}", "mesh_resolution": rf, "coarse_mesh_resolution": rc,
                  "run_dir": str(res.run_dir)}, time.perf_counter() - t0)
+    levels(res.run_dir / "fit_history.csv", {"grid": f"{a.grid}x{a.grid}", "run_dir": str(res.run_dir)})
     if a.write_data:
         write_data(fit, res.run_dir, a, doc["fit_body"])
 
@@ -123,6 +124,18 @@ def report(fit: dict, tags: dict, wall: float) -> None:
         for k, v in fit["verify_flying"].items():
             emit(f"coupled_{k}", round(v, 4), "nm" if k.endswith("nm") else "", **tags)
     emit("peak_memory", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "MiB", **tags)
+
+
+def levels(history: Path, tags: dict) -> None:
+    """Body solves and their wall time on each level of the two-level fit (fit_history.csv)."""
+    import csv
+
+    with history.open() as f:
+        rows = list(csv.DictReader(f))
+    for stage in ("coarse", "fine"):
+        mine = [r for r in rows if r.get("stage") == stage]
+        emit(f"fit_evaluations_{stage}", len(mine), "body solves", **tags)
+        emit(f"fit_wall_{stage}", round(sum(float(r["wall_s"] or 0) for r in mine), 1), "s", **tags)
 
 
 def write_data(fit: dict, run_dir: Path, a, protocol: dict) -> None:
