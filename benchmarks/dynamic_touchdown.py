@@ -4,7 +4,8 @@ partial-contact dynamics on the built-in femto TFC slider (the interface and tra
 
 Defaults are the issue's target: 10 powers, 0.3 ms simulated per power (after 0.02 ms settling)
 at 128 x 128, serial and on 2 workers (goal: <= 15 min on 2 cores, and >= 40 coupled steps/s per
-core). One JSON line per figure: ``name, value, unit, grid, engine, workers, powers, sim_time_ms``.
+core). One JSON line per figure: ``name, value, unit, grid, engine, workers, powers, sim_time_ms`` (wall and
+CPU time — the machine is shared, so the CPU seconds and the load average go with the wall time).
 
     .venv/bin/python benchmarks/dynamic_touchdown.py [--grid 128] [--powers 10] [--sim-time-ms 0.3]
         [--engines serial,process] [--jobs 2]
@@ -15,6 +16,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import sys
 import tempfile
 import time
@@ -23,6 +26,13 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def _cpu_s() -> float:
+    """CPU seconds of this process and its (finished) worker processes."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def main(argv=None) -> int:
@@ -51,14 +61,16 @@ def main(argv=None) -> int:
                                   "dynamic_touchdown.dynamics.grid_nx": a.grid,
                                   "dynamic_touchdown.dynamics.grid_ny": a.grid})
         with tempfile.TemporaryDirectory() as out:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), _cpu_s()
             res = run_workflow(d, base_dir=base, out_root=out)
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, _cpu_s() - c0
             manifest = json.loads((Path(res.run_dir) / "manifest.json").read_text())
         rows = [r for r in res.headline["rows"] if r.get("status") == "ok"]
         common = {"grid": grid, "engine": engine, "workers": a.jobs if engine != "serial" else 1,
                   "powers": a.powers, "sim_time_ms": a.sim_time_ms}
         figures = [("dynamic_touchdown_wall", wall, "s"),
+                   ("dynamic_touchdown_cpu", cpu, "s"),      # this process + its workers
+                   ("load_average_1min", os.getloadavg()[0], ""),
                    ("dynamic_touchdown_static_stage", manifest.get("stage_wall_s", {}).get("static"), "s"),
                    ("dynamic_touchdown_dynamics_stage", manifest.get("stage_wall_s", {}).get("dynamics"), "s"),
                    ("coupled_steps_per_s_mean", float(np.mean([r["steps_per_s"] for r in rows])) if rows else None,

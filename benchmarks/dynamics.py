@@ -7,7 +7,8 @@ synthetic track (RMS 0.2 nm), with elastic + GW contact, intermolecular adhesion
 shear (Table 2.1 interface). After ``--warmup`` steps, ``--steps`` steps of ``dt`` (default 100 ns)
 are timed (from the static attitude: the track and the contact then drive the motion). One JSON line per grid:
 
-``grid, steps, dt_ns, wall_s, steps_per_s, airbearing_s, interface_s, integration_s (the rest:
+``grid, steps, dt_ns, wall_s, steps_per_s, cpu_s, steps_per_cpu_s (CPU time of this process: the
+one-core rate on a shared machine, with load_average_1min), airbearing_s, interface_s, integration_s (the rest:
 Newmark algebra, tangents, bookkeeping), mean_iterations_per_step, reynolds_factorizations,
 contact_steps (steps with a contact force), mean_contact_force_mN, peak_rss_MB``.
 
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import sys
 import time
@@ -80,11 +82,14 @@ def main(argv=None) -> int:
         cs, res, amp = build(n, a.target_gap_nm * 1e-9)
         setup_s = time.perf_counter() - t0
         cs.run(a.warmup * dt, dt)            # first factorizations and contact compliances
+        c0 = time.process_time()
         r = cs.run(a.steps * dt, dt)
+        cpu = time.process_time() - c0          # this process's CPU time: the one-core figure on a shared machine
         h = r.history
         contact = h["contact_force"][1:]
         out = {"grid": f"{n}x{n}", "steps": r.steps, "dt_ns": a.dt_ns, "wall_s": r.wall_s,
-               "steps_per_s": r.steps / r.wall_s, "airbearing_s": r.timings["airbearing"],
+               "steps_per_s": r.steps / r.wall_s, "cpu_s": cpu, "steps_per_cpu_s": r.steps / cpu,
+               "load_average_1min": os.getloadavg()[0], "airbearing_s": r.timings["airbearing"],
                "interface_s": r.timings["interface"], "integration_s": r.timings["integration"],
                "mean_iterations_per_step": float(np.mean(h["iterations"][1:])),
                "reynolds_factorizations": r.reynolds_factorizations,

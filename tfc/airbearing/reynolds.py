@@ -173,19 +173,24 @@ def series_face_fluxes(PL, PR, h_seg, Un, delta, *, p0: float, mu: float, mean_f
     nq = 0 if basis_seg is None else basis_seg.shape[2]
     alpha = beta = dA = dB = None
     dAq = dBq = None
-    for k in range(m):  # sub-segments of every face at once (m is small), not grid nodes
-        h = h_seg[k]
-        D = KN_FACTOR * Pm * h / mean_free_path
-        q, dq_dD, dq_dh = model.evaluate(D, h if model.depends_on_h else None)
-        h2 = h * h
-        g = c * q * h2 * h * Pm
-        a = 0.5 * h * Un
-        b, bm, db = bernoulli(a / g)
-        S = g * b
-        bb = b * bm
-        dS_dP = bb * c * h2 * h * (q + D * dq_dD)
+    # the element coefficients of all sub-segments in one pass (elementwise, so the same numbers
+    # as sub-segment by sub-segment, with a third of the array calls)
+    hh = h_seg
+    Dh = KN_FACTOR * Pm * hh / mean_free_path
+    qh, dq_dDh, dq_dhh = model.evaluate(Dh, hh if model.depends_on_h else None)
+    h2h = hh * hh
+    gh = c * qh * h2h * hh * Pm
+    ah = 0.5 * hh * Un
+    bh, bmh, dbh = bernoulli(ah / gh)
+    Sh = gh * bh
+    bbh = bh * bmh
+    dS_dPh = bbh * c * h2h * hh * (qh + Dh * dq_dDh)
+    for k in range(m):  # fold the chain of sub-segments (m is small), every face at once
+        a, S, dS_dP = ah[k], Sh[k], dS_dPh[k]
         ak, bk = a + S, S
         if nq:
+            h, h2, q, D, dq_dD, dq_dh, db, bb = (hh[k], h2h[k], qh[k], Dh[k], dq_dDh[k], dq_dhh[k],
+                                                  dbh[k], bbh[k])
             dS_dh = db * 0.5 * Un + bb * c * Pm * h2 * (3.0 * q + D * dq_dD + h * dq_dh)
             dak = (0.5 * Un + dS_dh)[..., None] * basis_seg[k]
             dbk = dS_dh[..., None] * basis_seg[k]

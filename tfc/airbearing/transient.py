@@ -32,11 +32,14 @@ between Newton iterations *and between time steps*. Within the step that factori
 used as a chord (modified Newton) iteration; in later steps, where the Jacobian has drifted (by
 ~10 % a step in moving partial contact, so that a chord iteration would contract the residual only
 ~10×), it preconditions GMRES on the current Jacobian, which gives the exact Newton step in a few
-back-substitutions. The LU is refreshed when GMRES does not converge in two cycles of
-``krylov_iterations``, when the contraction of the residual is poorer than ``refactor_ratio``, or
-when at the observed contraction more than ``max_chord`` further chord iterations would be needed
-to reach the tolerance (a factorization costs about four residual evaluations) — at
-:math:`\\Delta t = 10^{-7}` s one factorization serves many steps, in flight and in partial contact.
+back-substitutions (:mod:`tfc.airbearing.krylov`, which can also recycle the span of the last
+Newton corrections, ``krylov_recycle``). The LU is refreshed
+when GMRES does not converge in two cycles of ``krylov_iterations``, when the contraction of the
+residual is poorer than ``refactor_ratio``, when at the observed contraction more than
+``max_chord`` further chord iterations would be needed to reach the tolerance (a factorization
+costs about four residual evaluations), or when it has served ``max_lu_age`` later steps (a
+fresher LU also sharpens the film sensitivity that starts the coupling iteration) — at
+:math:`\\Delta t = 10^{-7}` s one factorization serves several steps, in flight and in partial contact.
 
 Where the slider touches the disk the film is closed; the air bearing ignores contact (spec §9.5)
 and the air spacing is floored at ``h_floor`` (default 0.1 nm) so that the flux stays finite.
@@ -53,6 +56,7 @@ import scipy.sparse.linalg as spla
 
 from ..errors import ConvergenceError
 from .conditions import Attitude
+from .krylov import RecycledGMRES
 from .reynolds import factorize
 from .steady import StaticAirBearing, _offset_tensor, _sub_midpoints
 
@@ -144,6 +148,17 @@ class TransientAirBearing:
     krylov_iterations : int
         GMRES restart length of the Newton steps preconditioned by an LU from an earlier step
         (two cycles at most before the Jacobian is refactorized).
+    max_lu_age : int or None
+        Time steps a carried factorization serves before a step refactorizes at its first Newton
+        iteration (None: until the Krylov steps stall). A fresher LU needs fewer Krylov
+        iterations and gives the coupling a better film sensitivity (fewer coupling iterations);
+        at Δt = 10⁻⁷ s in moving contact 5 costs least. 0 refactorizes every step.
+    krylov_recycle : int
+        Previous Newton corrections kept as a recycled Krylov subspace of those GMRES solves
+        (:class:`~tfc.airbearing.krylov.RecycledGMRES`; 0, the default: plain GMRES). The same
+        Newton step to the linear tolerance with ~15–20 % fewer back-substitutions in moving
+        contact at 128², but the projections on the recycled space cost more than they save
+        there (one back-substitution is only ~25 sparse products), so it is off by default.
     h_floor : float
         Minimum air spacing (m) in contact regions.
     n_sub : int
@@ -152,7 +167,8 @@ class TransientAirBearing:
 
     def __init__(self, static: StaticAirBearing, *, scheme: str = "bdf2", tol: float = 1e-9,
                  max_newton: int = 40, refactor_ratio: float = 0.25, h_floor: float = 0.1e-9,
-                 n_sub: int = 4, max_chord: int = 2, krylov_iterations: int = 12):
+                 n_sub: int = 4, max_chord: int = 2, krylov_iterations: int = 12,
+                 krylov_recycle: int = 0, max_lu_age: int | None = 5):
         if scheme not in SCHEMES:
             from ..errors import ConfigError, Problem
             from ..registry import did_you_mean
@@ -179,6 +195,10 @@ class TransientAirBearing:
         self._lu = None
         self._lu_t = None            # start time of the step that factorized the current LU
         self.factorizations = 0
+        self._lu_age, self._step_t = 0, None
+        self.max_lu_age = None if max_lu_age is None else int(max_lu_age)
+        # the carried-LU Newton steps recycle the span of their last solutions (tfc.airbearing.krylov)
+        self._krylov = RecycledGMRES(keep=int(krylov_recycle), restart=self.krylov_iterations)
 
     # ------------------------------------------------------------------------------------
     def _diag_positions(self) -> np.ndarray:
@@ -249,6 +269,7 @@ class TransientAirBearing:
         except RuntimeError as exc:
             raise ConvergenceError("transient Reynolds step", history, f"singular Jacobian ({exc})") from exc
         self._lu_t = t
+        self._lu_age = 0
         self.factorizations += 1
 
     def step(self, state: TransientState, dt: float, attitude: Attitude,
@@ -293,7 +314,11 @@ class TransientAirBearing:
         rn = _norm(R)
         fresh = False
         carried = self._lu_t != state.t
-        if self._lu is None or self._lu.shape[0] != ab.n:
+        if state.t != self._step_t:            # a new time step: the carried LU ages by one
+            self._step_t = state.t
+            self._lu_age += 1
+        if (self._lu is None or self._lu.shape[0] != ab.n
+                or (carried and self.max_lu_age is not None and self._lu_age > self.max_lu_age)):
             self._factor(ff, diag, history, state.t)
             fresh, carried = True, False
         for it in range(1, self.max_newton + 1):
@@ -357,14 +382,15 @@ class TransientAirBearing:
         The film Jacobian drifts by ~10 % a step in moving contact, so the carried LU alone
         contracts the residual only ~10× per chord iteration, whereas a handful of preconditioned
         Krylov iterations (one back-substitution each, ~1/30 of a factorization) give the exact
-        Newton step. The relative tolerance is set so that the linear error stays a tenth of what
-        the Newton tolerance allows from the current residual."""
+        Newton step (:class:`~tfc.airbearing.krylov.RecycledGMRES`, lean: no per-iteration
+        operator wrappers). The relative
+        tolerance is set so that the linear error stays a tenth of what the Newton tolerance allows
+        from the current residual."""
         J = self.ab.net.jacobian(ff)
         J.data[self._diag_idx] += diag
-        M = spla.LinearOperator(J.shape, matvec=self._lu.solve, dtype=float)
         rtol = min(0.1, max(0.1 * self.tol / rmax, 1e-12))
-        dP, info = spla.gmres(J, -R, rtol=rtol, atol=0.0, restart=self.krylov_iterations, maxiter=2, M=M)
-        return dP if info == 0 else None
+        dP, ok = self._krylov.solve(J, -R, self._lu.solve, rtol=rtol, max_cycles=2)
+        return dP if ok else None
 
     def _chord_iterations(self, ratio: float, rmax: float) -> float:
         """Chord iterations still needed to bring the scaled residual ``rmax`` to the tolerance at

@@ -49,7 +49,8 @@ from .energy import ENERGY_FIELDS, EnergyAudit
 from .film_modes import FilmModalResult, film_modal_analysis
 from .interface_forces import InterfaceForces, InterfaceModel, InterfaceSolver
 from .newmark import NewmarkIntegrator, NewmarkParameters, _StepFailed
-from .slider_eom import (RigidSlider, SliderEOM, Suspension, generalized_from_abs_fields, modal_analysis,
+from .slider_eom import (RigidSlider, SliderEOM, Suspension, generalized_from_normal_traction,
+                         generalized_from_shear, modal_analysis,
                          offtrack_downtrack, pivot_reaction)
 from .tracks import TrackProfile, track_height_on_grid
 from ..threads import blas_limited
@@ -609,11 +610,12 @@ class CoupledSlider:
             tx, ty = self.ab.shear.stresses(p, np.maximum(h_air, 1e-12))
         last_if[0] = forces
         self.timings["interface"] += time.perf_counter() - t2
-        Q = generalized_from_abs_fields(self.grid, self.body, trac_n, tx, ty, ndof=self.ndof)
+        Q = generalized_from_normal_traction(self.grid, self.body, trac_n, ndof=self.ndof)
         Q_tangential = None   # friction + air shear (+ the pivot's reaction to them): the energy audit's group
         if tx is not None:
-            Q_tangential = generalized_from_abs_fields(self.grid, self.body, np.zeros(self.grid.shape), tx, ty,
-                                                       ndof=self.ndof)
+            Q_shear = generalized_from_shear(self.grid, self.body, tx, ty, ndof=self.ndof)
+            Q = Q + Q_shear
+            Q_tangential = Q_shear.copy()
             if self.ndof == 3:   # x, y held at the pivot: the moment of its reaction
                 R = pivot_reaction(self.body, self.grid.integrate(tx), self.grid.integrate(ty))
                 Q[1:3] += R

@@ -16,7 +16,7 @@ Q_{damping} + Q_{inertial}` the balance
 closes to the coupling tolerance of the steps; :math:`-W_{air}` is the energy the film takes out
 of the slider (the air-bearing dissipation, the squeeze-film damping), :math:`-W_{damping}` the
 suspension's. Each group's generalized force comes from its ABS tractions
-(:func:`~tfc.dynamics.slider_eom.generalized_from_abs_fields`): air :math:`p - p_0`, contact
+(:func:`~tfc.dynamics.slider_eom.generalized_from_normal_traction`, ``..._shear``): air :math:`p - p_0`, contact
 :math:`p_{elastic} + p_{asperity}`, adhesion :math:`-p_{adhesion}`, tangential
 :math:`(\\tau_x, \\tau_y)` (friction + air shear, with the pivot's reaction to them in the 3-DOF
 model); the suspension's linear law
@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .slider_eom import generalized_from_abs_fields
+from .slider_eom import generalized_from_normal_traction
 
 #: cumulative works and energies the audit adds to a run's history (J; reported in pJ)
 ENERGY_FIELDS = ("kinetic_energy", "spring_energy", "work_air", "work_contact", "work_adhesion",
@@ -46,11 +46,11 @@ class EnergyAudit:
 
     def _groups(self, q, v, t, ev) -> dict[str, np.ndarray]:
         g, b, n = self.grid, self.body, self.n
-        out = {"air": generalized_from_abs_fields(g, b, ev["p"] - self.p0, ndof=n)}
+        out = {"air": generalized_from_normal_traction(g, b, ev["p"] - self.p0, ndof=n)}
         f = ev.get("forces")
         if f is not None:
-            out["contact"] = generalized_from_abs_fields(g, b, f.p_elastic + f.p_asperity, ndof=n)
-            out["adhesion"] = generalized_from_abs_fields(g, b, -f.p_adhesion, ndof=n)
+            out["contact"] = generalized_from_normal_traction(g, b, f.p_elastic + f.p_asperity, ndof=n)
+            out["adhesion"] = generalized_from_normal_traction(g, b, -f.p_adhesion, ndof=n)
         else:
             out["contact"] = out["adhesion"] = np.zeros(n)
         # friction + air shear, with the pivot's reaction to them in the 3-DOF model (as in the step)

@@ -233,6 +233,38 @@ def generalized_from_point_forces(rho, forces, ndof: int = 6) -> np.ndarray:
     return np.einsum("kij,ki->j", J, F)[:ndof]
 
 
+def generalized_from_normal_traction(grid, body: RigidSlider, pressure, ndof: int = 6) -> np.ndarray:
+    """Generalized force of a normal ABS traction ``pressure`` (Pa, node field ``(nx, ny)``, > 0
+    pushes the slider away from the disk): :math:`Q = \\sum_i p_i A_i\\,(1, -(x_i - x_g),
+    -(y_i - y_g), 0, 0, 0)`, node control-volume areas :math:`A_i` from ``grid.cv_area``.
+
+    The normal part of :func:`generalized_from_abs_fields`; vectorized, one pass over the nodes."""
+    p = np.asarray(pressure, dtype=float) * np.asarray(grid.cv_area)
+    rx = np.asarray(grid.x)[:, None] - body.x_g       # broadcast over the (nx, ny) nodes
+    ry = np.asarray(grid.y)[None, :] - body.y_g
+    Q = np.zeros(6)
+    Q[0] = p.sum()
+    Q[1] = -(p * rx).sum()
+    Q[2] = -(p * ry).sum()
+    return Q[:ndof]
+
+
+def generalized_from_shear(grid, body: RigidSlider, shear_x, shear_y, ndof: int = 6) -> np.ndarray:
+    """Generalized force of the in-plane ABS tractions ``shear_x, shear_y`` (Pa, ABS axes, node
+    fields) acting on the ABS plane (:math:`\\rho_z = h_{abs}`): the forces
+    :math:`f = \\sum_i \\tau_i A_i`, their pitch/roll moments :math:`-h_{abs} f` and the yaw moment
+    :math:`\\sum_i (r_x \\tau_y - r_y \\tau_x) A_i`. The in-plane part of
+    :func:`generalized_from_abs_fields`."""
+    A = np.asarray(grid.cv_area)
+    sx = np.asarray(shear_x, dtype=float) * A
+    sy = np.asarray(shear_y, dtype=float) * A
+    rx = np.asarray(grid.x)[:, None] - body.x_g
+    ry = np.asarray(grid.y)[None, :] - body.y_g
+    fx, fy = sx.sum(), sy.sum()
+    Q = np.array([0.0, -body.h_abs * fx, -body.h_abs * fy, fx, fy, (rx * sy - ry * sx).sum()])
+    return Q[:ndof]
+
+
 def generalized_from_abs_fields(grid, body: RigidSlider, pressure, shear_x=None, shear_y=None,
                                 ndof: int = 6) -> np.ndarray:
     """Generalized force of ABS surface tractions on an ABS grid (node fields ``(nx, ny)``).
@@ -240,22 +272,15 @@ def generalized_from_abs_fields(grid, body: RigidSlider, pressure, shear_x=None,
     ``pressure`` (Pa, > 0 pushes the slider away from the disk, e.g. :math:`p - p_0` or the contact
     pressure minus adhesion stress) and the in-plane shear tractions ``shear_x, shear_y`` (Pa, in
     ABS axes) act on the ABS plane (:math:`\\rho_z = h_{abs}`); node control-volume areas from
-    ``grid.cv_area``. Vectorized: one pass over the nodes.
+    ``grid.cv_area``: the sum of :func:`generalized_from_normal_traction` and
+    :func:`generalized_from_shear` (a caller that needs the parts uses those).
     """
-    X, Y = np.meshgrid(np.asarray(grid.x), np.asarray(grid.y), indexing="ij")
-    A = np.asarray(grid.cv_area)
-    p = np.asarray(pressure, dtype=float) * A
-    sx = np.zeros_like(p) if shear_x is None else np.asarray(shear_x, dtype=float) * A
-    sy = np.zeros_like(p) if shear_y is None else np.asarray(shear_y, dtype=float) * A
-    rx, ry = X - body.x_g, Y - body.y_g
-    Q = np.empty(6)
-    Q[0] = p.sum()
-    Q[1] = -(p * rx).sum() - body.h_abs * sx.sum()
-    Q[2] = -(p * ry).sum() - body.h_abs * sy.sum()
-    Q[3] = sx.sum()
-    Q[4] = sy.sum()
-    Q[5] = (rx * sy - ry * sx).sum()
-    return Q[:ndof]
+    Q = generalized_from_normal_traction(grid, body, pressure, ndof)
+    if shear_x is None and shear_y is None:
+        return Q
+    zero = np.zeros(np.shape(pressure))
+    return Q + generalized_from_shear(grid, body, zero if shear_x is None else shear_x,
+                                      zero if shear_y is None else shear_y, ndof)
 
 
 def generalized_from_resultants(body: RigidSlider, fz: float, m_pitch: float, m_roll: float,
