@@ -92,19 +92,25 @@ def test_builtin_heater_sits_in_the_transducer_stack(body_name):
     assert h.lo[2] >= 3e-6  # a few µm behind the ABS
 
 
-@pytest.mark.parametrize("name, power_mW", [("femto-tfc", 60.0), ("femto-mtp", 80.0)])
-def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power_mW):
-    """One coupled equilibrium near touch-down (33² air bearing, mesh resolution 0.4, reached by
-    power continuation): the flying protrusion efficiency in 0.1–0.3 nm/mW (published 0.1–0.2,
-    the ANSYS example 0.166; the FE body at sub-nanometre spacing runs slightly above) and the
-    heater's rise in 0.5–3 K/mW (docs/fem.md, "Published ranges": an assumption, no published
-    K/mW found). Measured: 0.232 / 0.243 nm/mW, 1.35 / 1.62 K/mW."""
+@pytest.mark.parametrize("name, power_mW, n, resolution", [("femto-tfc", 60.0, 33, 0.4), ("femto-mtp", 80.0, 33, 0.4),
+                                                           ("pico-tfc", 60.0, 49, 0.5)])
+def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power_mW, n, resolution):
+    """One coupled equilibrium near touch-down (33² air bearing, mesh resolution 0.4; the 1.25 mm
+    pico slider 49² and 0.5, which its thin film elements need), reached by power continuation: the
+    unheated transducer FH in 8–13 nm (the CML flying-td case flies 10.25 nm, docs/fem.md), the
+    flying protrusion efficiency in 0.1–0.3 nm/mW (published 0.1–0.2, the ANSYS example 0.166;
+    the FE body at sub-nanometre spacing runs slightly above) and the heater's rise in 0.5–3 K/mW
+    (docs/fem.md, "Published ranges": an assumption, no published K/mW found). Measured:
+    0.232 / 0.243 nm/mW, 1.35 / 1.62 K/mW (femto-tfc, femto-mtp; pico-tfc at 65², docs/fem.md:
+    0.231 nm/mW, 1.08 K/mW at its 1-nm touch-down, 60 mW)."""
     from tfc.coupling.continuation import PowerPath
 
-    case = load_case(f"builtin:{name}", {"solver.grid_nx": 33, "solver.grid_ny": 33,
-                                         "body.overrides": {"mesh_resolution": 0.4}})
+    case = load_case(f"builtin:{name}", {"solver.grid_nx": n, "solver.grid_ny": n,
+                                         "body.overrides": {"mesh_resolution": resolution}})
     model = coupled_loop(case)
-    pt = PowerPath(model).solve(power_mW * 1e-3)
+    path = PowerPath(model)
+    assert 8e-9 <= path.solve(0.0).transducer_fh <= 13e-9  # unheated
+    pt = path.solve(power_mW * 1e-3)
     assert pt.transducer_fh < 2e-9  # near touch-down
     eff = float(pt.protrusion.max()) * 1e9 / power_mW
     assert 0.1 <= eff <= 0.3, eff
