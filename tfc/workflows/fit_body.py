@@ -170,6 +170,8 @@ def run_fit_body_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=Non
         coarse = BodyFit(case_body_factory(case, proto.coarse_mesh_resolution)[0], target, power, None, free,
                          body_options=body_options(case), tolerances=tol, max_evaluations=proto.coarse_evaluations,
                          fit_nodes=proto.fit_nodes, diff_step=proto.diff_step)
+    # the fine level of a two-level fit steps with the coarse Jacobian (set by _two_level once the
+    # coarse fit has it): a placeholder now, so its evaluation budget is checked as such a fit's
     fit = BodyFit(make_body, target, power, None, free, body_options=body_options(case), tolerances=tol,
                   max_evaluations=proto.max_evaluations, fit_nodes=proto.fit_nodes, diff_step=proto.diff_step,
                   jacobian=None if coarse is None else np.zeros((1, len(free))))
