@@ -44,7 +44,7 @@ def test_detect_touchdown_reports_the_chosen_detector():
             for P, m, ae, c in [(0, 0.1, -40, 0.0), (10, 0.1, -40, 0.0), (20, 0.1, -20, 0.0),
                                 (30, 1.0, -10, 0.1), (40, 2.0, 0, 1.0)]]
     disp = {"baseline_powers": 2, "rise_factor": 3.0, "modulation_floor_nm": 0.05, "ae_floor_dB": 6.0,
-            "contact_fraction": 1e-3, "detect_by": "contact"}
+            "ae_rule": "level", "contact_fraction": 1e-3, "detect_by": "contact"}
     preload = 0.0245                          # N: the contact floor is 1e-3 of it = 0.0245 mN
     det = detect_touchdown(rows, disp, preload)
     assert det["reported_by"] == "contact"
@@ -53,6 +53,62 @@ def test_detect_touchdown_reports_the_chosen_detector():
     first = detect_touchdown(rows, {**disp, "detect_by": "first"}, preload)
     assert first["reported_by"] == "ae"
     assert first["dynamic_touchdown_power_mW"] == det["ae"]["power_mW"]
+
+
+def test_the_ae_trend_rule_fires_at_the_knee_not_on_the_flying_rise():
+    """The flying AE grows with the power (the film stiffens over the rough track): a rule on the
+    baseline level fires on that rise, the trend rule only where the energy leaves the flying
+    trend (manufactured: −20 + 0.2 P dB while flying, +5 dB off the trend from 40 mW on)."""
+    P = [0, 10, 20, 30, 40, 50]
+    y = [-20 + 0.2 * p + (5.0 if p >= 40 else 0.0) for p in P]
+    trend = rise_power(P, y, baseline_powers=2, factor=1.0, floor=3.0, trend=True)
+    assert trend["trend_per_mW"] == pytest.approx(0.2, abs=1e-12)
+    # excess over trend + 3 dB: −3 dB at 30, +2 dB at 40 → zero at 30 + 10 · 3/5 = 36 mW
+    assert trend["power_mW"] == pytest.approx(36.0, abs=1e-9) and trend["first_above_mW"] == 40
+    assert trend["threshold"] == pytest.approx(-20 + 0.2 * 36 + 3.0, abs=1e-9)
+    level = rise_power(P, y, baseline_powers=2, factor=1.0, floor=3.0)
+    assert level["power_mW"] == pytest.approx(25.0, abs=1e-9)      # −18 + 3 = −15 dB, crossed by the flying rise
+    # one baseline power: the trend is flat, the rule is the level rule
+    assert rise_power(P, y, baseline_powers=1, factor=1.0, floor=3.0, trend=True)["power_mW"] == \
+        pytest.approx(rise_power(P, y, baseline_powers=1, factor=1.0, floor=3.0)["power_mW"])
+    assert rise_power(P[:4], y[:4], baseline_powers=2, factor=1.0, floor=3.0, trend=True)["power_mW"] is None
+
+
+def test_the_flying_trend_is_fitted_to_the_powers_without_contact():
+    # flying (no contact) up to 30 mW on −20 + 0.2 P dB; contact from 40 mW on, +8 dB off the trend
+    P = [0, 10, 20, 30, 40, 50]
+    rows = [{"power_mW": p, "ae_band_energy_dB": -20 + 0.2 * p + (8.0 if p >= 40 else 0.0),
+             "contact_time_fraction": 0.3 if p >= 40 else 0.0, "contact_force_mean_mN": 0.0,
+             "fh_transducer_3sigma_nm": 0.6} for p in P]
+    disp = {"baseline_powers": 2, "rise_factor": 3.0, "modulation_floor_nm": 0.05, "ae_floor_dB": 3.0,
+            "ae_rule": "flying-trend", "ae_noise_floor_mm_s": 1e-3, "contact_fraction": 1e-3, "detect_by": "ae"}
+    det = detect_touchdown(rows, disp, 0.0245)
+    # excess over trend + 3 dB: −3 dB at 30, +5 dB at 40 → zero at 30 + 10 · 3/8 mW
+    assert det["ae"]["power_mW"] == pytest.approx(33.75, abs=1e-9)
+    assert det["dynamic_touchdown_power_mW"] == det["ae"]["power_mW"]
+    # a flying rise that steepens before contact (+4 dB at 30 mW, still no contact) is flying, not contact:
+    # the flying trend follows it and only the contact power's excess counts
+    bent = [{**r, "ae_band_energy_dB": r["ae_band_energy_dB"] + (4.0 if r["power_mW"] == 30 else 0.0)} for r in rows]
+    assert detect_touchdown(bent, {**disp, "ae_rule": "trend"}, 0.0245)["ae"]["power_mW"] < 30.0
+    assert detect_touchdown(bent, disp, 0.0245)["ae"]["power_mW"] > 30.0
+    # every power flying: nothing in contact, nothing can fire
+    calm = [{**r, "contact_time_fraction": 0.0} for r in rows]
+    assert detect_touchdown(calm, disp, 0.0245)["ae"]["power_mW"] is None
+
+
+def test_the_ae_noise_floor_keeps_a_silent_slider_silent():
+    from tfc.workflows.dynamic_touchdown import ae_levels
+
+    # a slider at rest: round-off velocities 1e-9 ... 1e-6 mm/s (−180 ... −120 dB) read as the floor
+    rows = [{"power_mW": P, "ae_band_energy_dB": v} for P, v in ((0, -180.0), (15, -150.0), (30, -120.0))]
+    disp = {"baseline_powers": 1, "ae_floor_dB": 3.0, "ae_rule": "trend", "ae_noise_floor_mm_s": 1e-3}
+    assert ae_levels(rows, disp) == [-60.0, -60.0, -60.0]
+    P = [r["power_mW"] for r in rows]
+    assert rise_power(P, ae_levels(rows, disp), baseline_powers=1, factor=1.0, floor=3.0, trend=True)["power_mW"] is None
+    # without the floor the 30 dB "rise" of round-off would fire
+    loud = rise_power(P, [r["ae_band_energy_dB"] for r in rows], baseline_powers=1, factor=1.0, floor=3.0)
+    assert loud["power_mW"] is not None
+    assert ae_levels([{"ae_band_energy_dB": None}], disp) == [None]
 
 
 def test_a_baseline_in_contact_is_reported():
@@ -193,7 +249,7 @@ def _smooth_doc(engine, powers):
 
 @pytest.fixture(scope="module")
 def smooth_serial(tmp_path_factory):
-    doc, base = _smooth_doc("serial", [0.0, 30.0])
+    doc, base = _smooth_doc("serial", [0.0, 15.0, 30.0])
     return run_workflow(doc, base_dir=base, out_root=tmp_path_factory.mktemp("smooth"))
 
 
@@ -204,16 +260,27 @@ def test_smooth_disk_far_from_contact_stays_at_the_static_equilibrium(smooth_ser
     rises (no dynamic touch-down)."""
     res = smooth_serial
     rows = res.headline["rows"]
-    assert [r["status"] for r in rows] == ["ok", "ok"]
+    assert [r["status"] for r in rows] == ["ok", "ok", "ok"]
     for r in rows:
         assert r["fh_drift_nm"] < 1e-3
         assert abs(r["fh_transducer_mean_nm"] - r["static_fh_transducer_nm"]) < 1e-3
         assert abs(r["min_spacing_mean_nm"] - r["static_min_spacing_nm"]) < 1e-3
         assert r["contact_force_mean_mN"] == 0.0 and r["contact_time_fraction"] == 0.0
-    assert rows[1]["fh_transducer_mean_nm"] < rows[0]["fh_transducer_mean_nm"] - 1.0   # the heater acts
+    assert rows[2]["fh_transducer_mean_nm"] < rows[0]["fh_transducer_mean_nm"] - 1.0   # the heater acts
     assert res.headline["dynamic_touchdown_power_mW"] is None
     summary = json.loads((res.run_dir / "summary.json").read_text())
     assert summary["max_fh_drift_nm"] < 1e-3
+    # the AE detector does not fire on the smooth disk far from contact, whatever the baseline: the
+    # slider at rest moves by round-off only, below the AE noise floor
+    from tfc.workflows.dynamic_touchdown import detect_touchdown
+
+    assert summary["detectors"]["ae"]["power_mW"] is None
+    assert all(r["ae_rms_velocity_mm_s"] < summary["rule"]["ae_noise_floor_mm_s"] for r in rows)
+    one = detect_touchdown(rows, {**summary["rule"], "baseline_powers": 1}, 0.0245)
+    assert one["ae"]["power_mW"] is None and one["contact"]["power_mW"] is None
+    # nothing to compare against: no contact on the flat disk up to the sweep's last power
+    assert summary["static_references"]["flat_disk_onset_mW"] is None
+    assert summary["static_references"]["track"] is None
     # the energy audit closes; on a flat disk without contact nothing but the film (pressure and
     # shear) and the dampers does work, and the slider at rest exchanges (almost) no energy
     for e in summary["energy_balance"].values():
@@ -222,12 +289,33 @@ def test_smooth_disk_far_from_contact_stays_at_the_static_equilibrium(smooth_ser
 
 
 @pytest.mark.slow
+def test_on_a_smooth_disk_the_dynamic_onset_is_the_static_onset_of_the_same_interface(tmp_path):
+    """Flat disk, powers across contact: the slider stays at its equilibrium, so the mean contact
+    force of each run is the dynamics' contact law on the static spacing and the dynamic
+    touch-down (contact detector) equals the static flat-disk onset of that law (both
+    interpolated between the same sweep powers); it is reported as not later than that onset."""
+    doc, base = _doc(powers_mW=[0.0, 48.0, 51.0], sim_time_ms=0.004, settle_time_ms=0.001, engine="serial",
+                     static_search=False, baseline_powers=1)
+    doc = apply_overrides(doc, {"dynamic_touchdown.dynamics.grid_nx": 17, "dynamic_touchdown.dynamics.grid_ny": 17,
+                                "dynamic_touchdown.dynamics.disk": {"kind": "flat"}})
+    res = run_workflow(doc, base_dir=base, out_root=tmp_path)
+    refs = res.headline["static_references"]
+    rows = res.headline["rows"]
+    assert rows[-1]["contact_force_mean_mN"] == pytest.approx(rows[-1]["static_flat_contact_force_mN"], rel=0.02)
+    assert rows[0]["static_flat_contact_force_mN"] == 0.0 and rows[1]["static_flat_contact_force_mN"] == 0.0
+    pd, pf = res.headline["dynamic_touchdown_power_mW"], refs["flat_disk_onset_mW"]
+    assert 48.0 < pf < 51.0 and refs["flat_disk"]["termination"] == "sweep"
+    assert pd == pytest.approx(pf, abs=0.05)
+    assert refs["track"] is None and refs["relation"]["below_flat_onset"] is True
+
+
+@pytest.mark.slow
 def test_the_dask_engine_gives_the_serial_numbers(smooth_serial, tmp_path):
     pytest.importorskip("distributed")
     doc, base = _smooth_doc("dask", [30.0])
     res = run_workflow(doc, base_dir=base, out_root=tmp_path)
     (row,) = res.headline["rows"]
-    ref = smooth_serial.headline["rows"][1]
+    ref = smooth_serial.headline["rows"][2]
     for key in ("fh_transducer_mean_nm", "fh_drift_nm", "min_spacing_mean_nm", "pitch_mean_urad"):
         assert row[key] == ref[key], key
 
@@ -252,6 +340,15 @@ def test_shipped_workflow_runs_and_reports_both_touchdown_powers(tmp_path, capsy
     assert fc[0] == 0.0 and fc[-1] > fc[-2] > 0.0
     summary = json.loads((run / "summary.json").read_text())
     assert summary["detectors"]["contact"]["power_mW"] == pd
+    # what the dynamic touch-down is compared against (docs/dynamic_touchdown.md §4.1): the static
+    # onsets of the dynamics' interface law; over the rough track the gap fluctuates, so the convex
+    # contact law brings contact before the flat-disk statics does (a rigid slider over the track
+    # already touches earlier), and the dynamic touch-down is not later than the flat-disk onset
+    refs = summary["static_references"]
+    assert refs["dynamic_touchdown_power_mW"] == pd
+    assert refs["track_onset_mW"] < refs["flat_disk_onset_mW"]
+    assert refs["relation"]["below_flat_onset"] is True
+    assert all("static_track_contact_force_mN" in r for r in rows)
     assert len(summary["power_runs"]) == len(rows)
 
 

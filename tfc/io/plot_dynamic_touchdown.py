@@ -15,7 +15,9 @@ PANELS = (
     ("3σ modulation (nm)", [("fh_transducer_3sigma_nm", "transducer FH", "o-"),
                             ("min_spacing_3sigma_nm", "min spacing", "s-")]),
     ("pitch / roll 3σ (µrad)", [("pitch_3sigma_urad", "pitch", "o-"), ("roll_3sigma_urad", "roll", "s-")]),
-    ("contact force (mN)", [("contact_force_mean_mN", "mean", "o-"), ("contact_force_peak_mN", "peak", "s--")]),
+    ("contact force (mN)", [("contact_force_mean_mN", "mean", "o-"), ("contact_force_peak_mN", "peak", "s--"),
+                            ("static_track_contact_force_mN", "static, track (rigid)", "C0:"),
+                            ("static_flat_contact_force_mN", "static, flat", "C0-.")]),
     ("friction / adhesion (mN)", [("friction_force_mean_mN", "friction, mean", "o-"),
                                   ("adhesion_force_mean_mN", "adhesion, mean", "s-")]),
     ("time in contact (–)", [("contact_time_fraction", "fraction", "o-")]),
@@ -27,7 +29,8 @@ PANELS = (
 
 def observables_figure(rows: Sequence[Mapping[str, Any]], summary: Mapping[str, Any]) -> Figure:
     """A 3×3 grid of the per-power observables; the static (dashed grey) and dynamic (red)
-    touch-down powers drawn in every panel."""
+    touch-down powers drawn in every panel, and the static onsets of the dynamics' interface law
+    (blue: under the track dotted, flat disk dash-dotted; docs/dynamic_touchdown.md §4.1)."""
     P = np.array([r["power_mW"] for r in rows], float)
     fig = Figure(figsize=(12.0, 9.0))
     axes = fig.subplots(3, 3, sharex=True).ravel()
@@ -44,6 +47,11 @@ def observables_figure(rows: Sequence[Mapping[str, Any]], summary: Mapping[str, 
         if pd is not None:
             ax.axvline(pd, color="C3", lw=1.2,
                        label=f"dynamic TD {pd:.1f} mW ({summary.get('dynamic_touchdown_reported_by')})")
+        refs = summary.get("static_references") or {}
+        for key, style, name in (("track_onset_mW", ":", "static onset, track"),
+                                 ("flat_disk_onset_mW", "-.", "static onset, flat")):
+            if refs.get(key) is not None:
+                ax.axvline(refs[key], color="C0", ls=style, lw=1.0, label=f"{name} {refs[key]:.1f} mW")
         back = (summary.get("backoff") or {}).get("power_mW")
         if back is not None and ax is axes[0]:
             ax.axvline(back, color="C2", ls=":", lw=1.2, label=f"backoff {back:.1f} mW")

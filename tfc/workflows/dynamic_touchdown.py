@@ -28,10 +28,18 @@ and the dynamic touch-down power is the first power above the baseline powers at
 :math:`y > y_{th}`, refined by linear interpolation of :math:`y` between it and the power below.
 Observables: the 3σ modulation of the transducer spacing (``fh-modulation``, floor
 ``modulation_floor_nm``), the air-bearing-band energy of the slider velocity at the transducer
-(``ae``, floor ``ae_floor_dB`` above the baseline in dB), the mean contact force (``contact``,
-floor ``contact_fraction`` × preload, the static contact-onset threshold). ``detect_by`` picks
-the one reported as *the* dynamic touch-down power (default ``contact``; ``first``: the smallest
-of the three).
+(``ae``, in dB, floor ``ae_floor_dB`` above its flying *trend*: the least-squares line through the
+lowest powers that ran without any contact, extrapolated — over a rough track the flying slider's
+band energy grows as it flies lower, so a level baseline fires before contact; values below the noise floor
+``ae_noise_floor_mm_s`` read as the floor), the mean contact force (``contact``, floor
+``contact_fraction`` × preload, the static contact-onset threshold). ``detect_by`` picks the one
+reported as *the* dynamic touch-down power (default ``contact``; ``first``: the smallest of the
+three).
+
+The dynamic touch-down is reported beside the static contact-onset powers of the same interface
+(:mod:`tfc.workflows.track_onset`): the dynamics' contact law on the flat-disk equilibria, and a
+rigid slider over the moving track of the statistics window; ``summary.json`` →
+``static_references`` says where the dynamic power lies between them.
 """
 from __future__ import annotations
 
@@ -85,8 +93,16 @@ PROTOCOL = Section(TABLE, "Dynamic touch-down protocol (docs/dynamic_touchdown.m
       min=1, max=50),
     F("rise_factor", "float", 3.0, "Threshold = rise_factor × baseline + floor.", min=1.0, max=1000.0),
     F("modulation_floor_nm", "float", 0.05, "Floor of the transducer-spacing 3σ detector.", min=0.0, max=10.0),
-    F("ae_floor_dB", "float", 6.0, "Floor of the AE detector: dB above the baseline band energy.", min=0.0,
-      max=100.0),
+    F("ae_floor_dB", "float", 3.0, "Floor of the AE detector: dB above the flying baseline of the band energy "
+      "(its trend with `ae_rule = \"trend\"`).", min=0.0, max=100.0),
+    F("ae_rule", "choice", "flying-trend", "AE flying baseline: `flying-trend` (least-squares line of the band "
+      "energy in dB against the power through the lowest powers whose runs had no contact at all — at least "
+      "baseline_powers of them —, extrapolated: over a rough track the flying slider hears more as it flies "
+      "lower), `trend` (the line through the baseline powers) or `level` (the largest baseline value, like the "
+      "other detectors).", choices=("flying-trend", "trend", "level")),
+    F("ae_noise_floor_mm_s", "float", 1e-3, "Noise floor of the AE signal: a band-passed rms velocity below it "
+      "reads as this value (a silent slider, e.g. on a smooth disk, never rises above it by round-off).",
+      min=0.0, min_exclusive=True, max=1e3),
     F("backoff_fraction", "float", 0.5, "Backoff: the dynamic FH-vs-power slope has fallen below this fraction "
       "of the static equilibria's slope over the same interval.", min=0.0, min_exclusive=True, max=1.0,
       max_exclusive=True),
@@ -362,28 +378,51 @@ def power_observables(hist: Mapping[str, np.ndarray], summary: Mapping[str, Any]
 # ---- dynamic touch-down detection ------------------------------------------------------------
 
 def rise_power(powers: Sequence[float], values: Sequence[float | None], *, baseline_powers: int,
-               factor: float, floor: float) -> dict[str, Any]:
+               factor: float, floor: float, trend: bool = False) -> dict[str, Any]:
     """The power at which ``values`` rises above its flying baseline (module doc).
 
-    ``baseline = max(values[:baseline_powers])`` (sorted by power); ``threshold = factor ·
-    baseline + floor``; the first power after the baseline powers with ``value > threshold``,
-    linearly interpolated between it and the power below. Powers without a value (failed runs)
-    are skipped. Returns ``{"power_mW", "threshold", "baseline", "first_above_mW"}``
-    (``power_mW = None`` when nothing rises, or when there are no more powers than baseline ones).
+    ``baseline = max(values[:baseline_powers])`` (sorted by power) and ``threshold = factor ·
+    baseline + floor``; with ``trend`` the baseline is instead the least-squares line
+    :math:`y_b(P) = a + bP` through the baseline powers (flat for one), extrapolated, and the
+    threshold :math:`y_b(P) + floor` follows it (``factor`` unused). The detected power is the first
+    power after the baseline powers with ``value > threshold``, the excess ``value − threshold``
+    linearly interpolated to zero between it and the power below. Powers without a value (failed
+    runs) are skipped. Returns ``{"power_mW", "threshold", "baseline", "first_above_mW"}`` (with
+    ``trend`` also ``"trend_per_mW"``, the slope b; ``baseline``/``threshold`` are then their values
+    at the detected power, or at the last power when nothing rises); ``power_mW = None`` when
+    nothing rises, or when there are no more powers than baseline ones.
     """
     pts = sorted((float(P), float(v)) for P, v in zip(powers, values) if v is not None and math.isfinite(v))
     out: dict[str, Any] = {"power_mW": None, "threshold": None, "baseline": None, "first_above_mW": None}
     if len(pts) <= baseline_powers:
         return out
-    base = max(v for _, v in pts[:baseline_powers])
-    th = factor * base + floor
-    out.update(baseline=base, threshold=th)
-    for (p0, v0), (p1, v1) in zip(pts[baseline_powers - 1:], pts[baseline_powers:]):
-        if v1 > th:
-            w = (th - v0) / (v1 - v0) if v1 > v0 and v0 <= th else 0.0
-            out["power_mW"] = p0 + min(max(w, 0.0), 1.0) * (p1 - p0)
-            out["first_above_mW"] = p1
-            return out
+    P = np.array([p for p, _ in pts])
+    v = np.array([y for _, y in pts])
+    Pb, vb = P[:baseline_powers], v[:baseline_powers]
+    if trend:
+        b = float(np.polyfit(Pb, vb, 1)[0]) if baseline_powers > 1 and np.ptp(Pb) > 0 else 0.0
+        a = float(np.mean(vb) - b * np.mean(Pb))
+        out["trend_per_mW"] = b
+        base = a + b * P
+        th = base + floor
+    else:
+        base = np.full(P.shape, float(np.max(vb)))
+        th = factor * base + floor
+    excess = v - th
+    k = P.size - 1
+    for i in range(baseline_powers, P.size):
+        if excess[i] > 0.0:
+            e0 = excess[i - 1]
+            w = -e0 / (excess[i] - e0) if e0 <= 0.0 else 0.0
+            out["power_mW"] = float(P[i - 1] + min(max(w, 0.0), 1.0) * (P[i] - P[i - 1]))
+            out["first_above_mW"] = float(P[i])
+            k = i
+            break
+    if trend and out["power_mW"] is not None:   # the baseline and threshold where the excess crosses zero
+        out["baseline"] = a + b * out["power_mW"]
+        out["threshold"] = out["baseline"] + floor
+    else:
+        out["baseline"], out["threshold"] = float(base[k]), float(th[k])
     return out
 
 
@@ -395,9 +434,12 @@ def detect_touchdown(rows: Sequence[Mapping[str, Any]], display: Mapping[str, An
     out: dict[str, Any] = {}
     out["fh-modulation"] = rise_power(P, [r.get("fh_transducer_3sigma_nm") for r in rows], baseline_powers=n,
                                       factor=k, floor=float(display["modulation_floor_nm"]))
-    # the AE energy in dB: the rise is ae_floor_dB above the baseline (a factor on dB has no meaning)
-    out["ae"] = rise_power(P, [r.get("ae_band_energy_dB") for r in rows], baseline_powers=n, factor=1.0,
-                           floor=float(display["ae_floor_dB"]))
+    # the AE energy in dB: the rise is ae_floor_dB above the flying baseline (a factor on dB has no
+    # meaning), by default its trend: over a rough track the flying slider's band energy grows as
+    # the film stiffens at lower spacing, without contact (docs/dynamic_touchdown.md §4)
+    rule = display.get("ae_rule", "flying-trend")
+    out["ae"] = rise_power(P, ae_levels(rows, display), baseline_powers=max(n, flying_powers(rows)) if rule ==
+                           "flying-trend" else n, factor=1.0, floor=float(display["ae_floor_dB"]), trend=rule != "level")
     out["contact"] = rise_power(P, [r.get("contact_force_mean_mN") for r in rows], baseline_powers=n, factor=k,
                                 floor=float(display["contact_fraction"]) * preload * 1e3)
     by = display["detect_by"]
@@ -409,6 +451,26 @@ def detect_touchdown(rows: Sequence[Mapping[str, Any]], display: Mapping[str, An
     out["reported_by"] = name
     out["dynamic_touchdown_power_mW"] = found.get(name) if name else None
     return out
+
+
+def flying_powers(rows: Sequence[Mapping[str, Any]]) -> int:
+    """How many of the lowest powers (by power) ran without any contact (``contact_time_fraction``
+    and ``contact_force_mean_mN`` zero): the flying part of the curve that the ``flying-trend`` AE
+    baseline is fitted to."""
+    n = 0
+    for r in sorted(rows, key=lambda r: r["power_mW"]):
+        if (r.get("contact_time_fraction") or 0.0) > 0.0 or (r.get("contact_force_mean_mN") or 0.0) > 0.0:
+            break
+        n += 1
+    return n
+
+
+def ae_levels(rows: Sequence[Mapping[str, Any]], display: Mapping[str, Any]) -> list[float | None]:
+    """The AE band energies (dB re 1 (mm/s)²) of ``rows``, each at least the noise floor
+    :math:`20\\log_{10}(v_{noise}/(1\\,\\mathrm{mm/s}))` (``ae_noise_floor_mm_s``): a slider at rest
+    (round-off velocities) reads as the floor, so its dB differences cannot fire the detector."""
+    floor = 20.0 * math.log10(float(display.get("ae_noise_floor_mm_s", 1e-3)))
+    return [None if r.get("ae_band_energy_dB") is None else max(float(r["ae_band_energy_dB"]), floor) for r in rows]
 
 
 def baseline_warnings(rows: Sequence[Mapping[str, Any]], display: Mapping[str, Any]) -> list[str]:
@@ -519,6 +581,8 @@ def run_dynamic_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out
                 except PowerUnreachableError as exc:   # the other powers go on
                     failed[P] = str(exc).splitlines()[0]
                     log.warning("P = %g mW: no coupled equilibrium (%s); no dynamic run", P * 1e3, exc)
+        with rec.stage("static references"):
+            refs = _static_references(p, model, path, points)
         with rec.stage("dynamics"):
             outcomes = _dynamic_runs(rec, p, points, "")
         heating: dict[float, dict] = {}
@@ -526,8 +590,28 @@ def run_dynamic_touchdown_workflow(doc: dict, *, base_dir: Path = Path("."), out
             with rec.stage("friction heating"):
                 heating = _friction_heating(rec, p, model, points, outcomes)
         with rec.stage("write"):
-            headline = _write_outputs(rec, p, model, static, points, failed, outcomes, heating)
+            headline = _write_outputs(rec, p, model, static, points, failed, outcomes, heating, refs)
     return WorkflowResult(rec.path, headline)
+
+
+def _static_references(p: Plan, model, path, points: Mapping[float, Any]) -> dict[str, Any]:
+    """The static contact-onset powers of the dynamics' own interface law, on the flat disk and
+    under the moving track over the statistics window (:mod:`tfc.workflows.track_onset`), searched
+    on the coupled equilibria of ``path``, and both forces at every sweep equilibrium."""
+    from .track_onset import onset_power, onset_reference, reference_rows
+
+    ref = onset_reference(p.setup, p.case, model)
+    f_on = float(p.display["contact_fraction"]) * model.suspension.preload
+    opts = {"tol": float(p.proto.tolerance), "max_power": max(0.4, 2.0 * max(p.proto.powers)),
+            "search": bool(p.display["static_search"])}
+    flat = onset_power(path, lambda pt: ref.flat_force(pt.static.spacing), f_on,
+                       what="static onset, flat disk (dynamics' law)", **opts)
+    track = None
+    if ref.heights is not None:
+        track = onset_power(path, lambda pt: ref.track_force(pt.static.spacing), f_on,
+                            what="static onset under the track (dynamics' law)", **opts)
+    return {"flat": flat, "track": track, "rows": reference_rows(points, ref), "threshold_mN": f_on * 1e3,
+            "window_samples": None if ref.heights is None else int(ref.heights.shape[0])}
 
 
 def _dynamic_runs(rec, p: Plan, points: Mapping[float, Any], tag: str) -> dict[float, dict]:
@@ -595,7 +679,7 @@ def _friction_heating(rec, p: Plan, model, points: dict, outcomes: Mapping[float
     return info
 
 
-def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heating=None) -> dict:
+def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heating=None, refs=None) -> dict:
     from ..assembly import operating_conditions
 
     speed = operating_conditions(p.case).speed
@@ -608,7 +692,8 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heatin
         row: dict[str, Any] = {"power_mW": P * 1e3, "static_fh_transducer_nm": st["fh_transducer_nm"],
                                "static_min_spacing_nm": st["min_spacing_nm"],
                                "static_contact_force_mN": st["contact_force_mN"],
-                               "peak_protrusion_nm": float(pt.protrusion.max()) * 1e9}
+                               "peak_protrusion_nm": float(pt.protrusion.max()) * 1e9,
+                               **((refs or {}).get("rows") or {}).get(P, {})}
         out = outcomes.get(P)
         heat = (heating or {}).get(P)
         if heat is not None and "outcome" in heat:
@@ -674,9 +759,10 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heatin
         "dynamic_touchdown_power_mW": det["dynamic_touchdown_power_mW"],
         "dynamic_touchdown_reported_by": det["reported_by"],
         "backoff": back,
+        "static_references": _references_summary(refs, det["dynamic_touchdown_power_mW"], p),
         "detectors": {k: det[k] for k in DETECTORS},
         "rule": {k: p.display[k] for k in ("detect_by", "baseline_powers", "rise_factor", "modulation_floor_nm",
-                                           "ae_floor_dB", "contact_fraction")},
+                                           "ae_floor_dB", "ae_rule", "ae_noise_floor_mm_s", "contact_fraction")},
         "ae_band_kHz": None if band is None else [band[0] * 1e-3, band[1] * 1e-3],
         "settle_time_ms": p.display["settle_time_ms"], "sim_time_ms": p.display["sim_time_ms"],
         "max_fh_drift_nm": max((r["fh_drift_nm"] for r in ok), default=None),
@@ -703,9 +789,29 @@ def _write_outputs(rec, p: Plan, model, static, points, failed, outcomes, heatin
             Ps = [P for P in sorted(spectra) if not want or any(abs(P * 1e3 - w) < 1e-9 for w in want)]
             rec.save_figure("waterfall.png", waterfall_figure({P * 1e3: spectra[P] for P in Ps}, band))
     head = {k: summary[k] for k in ("static_touchdown_power_mW", "dynamic_touchdown_power_mW",
-                                    "dynamic_touchdown_reported_by", "static_criterion", "max_fh_drift_nm",
+                                    "dynamic_touchdown_reported_by", "static_criterion", "static_references",
+                                    "max_fh_drift_nm",
                                     "max_energy_relative_residual", "failed_powers_mW", "warnings", "rows")}
     return head
+
+
+def _references_summary(refs: Mapping[str, Any] | None, dynamic_mW: float | None, p: Plan) -> dict | None:
+    """``summary.json`` → ``static_references``: what the dynamic touch-down is compared against
+    (the static onsets of the dynamics' interface law, flat and under the track) and where it lies."""
+    if not refs:
+        return None
+    from .track_onset import bounds_relation
+
+    flat, track = refs["flat"], refs["track"]
+    return {"criterion": "contact force of the dynamics' interface law (elastic + asperity) > contact_fraction "
+                         "x preload on the coupled equilibria; track: time mean of a rigid slider over the "
+                         "track of the statistics window (docs/dynamic_touchdown.md §4.1)",
+            "threshold_mN": refs["threshold_mN"], "window_samples": refs["window_samples"],
+            "flat_disk_onset_mW": flat["power_mW"], "flat_disk": flat,
+            "track_onset_mW": None if track is None else track["power_mW"], "track": track,
+            "dynamic_touchdown_power_mW": dynamic_mW,
+            "relation": bounds_relation(dynamic_mW, None if track is None else track["power_mW"], flat["power_mW"],
+                                        tol_mW=float(p.display["tolerance_mW"]))}
 
 
 def static_criterion_name(p: Plan, model) -> str:
