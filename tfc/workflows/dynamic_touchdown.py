@@ -94,7 +94,7 @@ PROTOCOL = Section(TABLE, "Dynamic touch-down protocol (docs/dynamic_touchdown.m
     F("rise_factor", "float", 3.0, "Threshold = rise_factor × baseline + floor.", min=1.0, max=1000.0),
     F("modulation_floor_nm", "float", 0.05, "Floor of the transducer-spacing 3σ detector.", min=0.0, max=10.0),
     F("ae_floor_dB", "float", 3.0, "Floor of the AE detector: dB above the flying baseline of the band energy "
-      "(its trend with `ae_rule = \"trend\"`).", min=0.0, max=100.0),
+      "(its trend with the trend rules, `ae_rule`).", min=0.0, max=100.0),
     F("ae_rule", "choice", "flying-trend", "AE flying baseline: `flying-trend` (least-squares line of the band "
       "energy in dB against the power through the lowest powers whose runs had no contact at all — at least "
       "baseline_powers of them —, extrapolated: over a rough track the flying slider hears more as it flies "

@@ -19,11 +19,14 @@ coupled equilibria, each the power at which its contact force reaches the onset 
   same track, speed, skew, ξ0), :math:`t_k` uniform over the window.
 
 Because the contact law is convex in the spacing (asperity contact grows exponentially as FH
-falls), :math:`F_{track} \\ge F_{flat}` at every power (Jensen's inequality), so
-:math:`P_{track} \\le P_{flat}`. A flying slider follows the track's long wavelengths, so the
-gap it sees fluctuates less than the rigid slider's and its mean contact force lies between the two:
-the dynamic onset is expected in :math:`[P_{track}, P_{flat}]` — the first bound a consistent
-"dynamic ≥ static onset" statement for a rough moving track, the second its flat-disk limit.
+falls), a fluctuating gap has a larger mean contact force than its mean (Jensen's inequality):
+:math:`F_{track} \\ge F_{flat}` for a zero-mean track segment, so :math:`P_{track} \\le P_{flat}`.
+A flying slider follows the track's long wavelengths (less fluctuation than the rigid slider), but
+its lightly damped air-bearing modes are driven by the track and, once it touches, by the contact
+(more fluctuation). Expected, and measured on the built-in femto case (docs/dynamic_touchdown.md
+§8): :math:`P_{dyn} \\le P_{flat}` (equal on a smooth disk) and :math:`P_{dyn} \\approx P_{track}`
+at short windows, below it where contact-excited bouncing builds up — the dynamic touch-down over
+a rough moving track is *not* later than the static onset of the same law.
 """
 from __future__ import annotations
 
@@ -151,10 +154,12 @@ def onset_power(path: Any, force: Callable[[Any], float], threshold: float, *, t
 
 def bounds_relation(dynamic_mW: float | None, track_mW: float | None, flat_mW: float | None,
                     tol_mW: float = 0.0) -> dict[str, Any]:
-    """Where the dynamic touch-down lies against the two static references: ``"above_track_onset"``
-    (:math:`P_{dyn} \\ge P_{track}`, the consistent "≥ static onset" of a rough moving track) and
-    ``"below_flat_onset"`` (:math:`P_{dyn} \\le P_{flat}`), each within ``tol_mW`` (the power
-    resolution: the references' search tolerance); None where a power is missing."""
+    """Where the dynamic touch-down lies against the two static references: ``"below_flat_onset"``
+    (:math:`P_{dyn} \\le P_{flat}`: the fluctuating gap touches no later than the flat-disk statics)
+    and ``"above_track_onset"`` (:math:`P_{dyn} \\ge P_{track}`: no earlier than a rigid slider over
+    the track; false where the slider's own vibration amplifies the gap fluctuation), each within
+    ``tol_mW`` (the power resolution: the references' search tolerance); None where a power is
+    missing."""
     def le(a, b):
         return None if a is None or b is None else bool(a <= b + tol_mW)
 
