@@ -401,3 +401,29 @@ def test_an_abs_surface_source_adds_protrusion_linearly():
         assert pt.transducer_fh < base.transducer_fh
     assert rise[0] > 0.0
     assert rise[1] / rise[0] == pytest.approx(2.0, rel=0.1)
+
+
+def test_the_track_reference_is_the_window_mean_of_the_contact_law():
+    """A rigid slider over the track: the mean over the window samples of the law at FH − z_d(t);
+    for a convex law and a zero-mean track it exceeds the flat-disk force (Jensen), and the
+    relation flags say where a dynamic power lies between the two onsets."""
+    from types import SimpleNamespace
+
+    from tfc.workflows.track_onset import OnsetReference, bounds_relation, window_times
+
+    lam = 0.5e-9                                   # a convex law F = Σ exp(−FH/λ) (N)
+    solver = SimpleNamespace(evaluate=lambda fh: SimpleNamespace(contact_force=float(np.exp(-fh / lam).sum())))
+    fh = np.full((3, 2), 2e-9)
+    z = {0.0: 0.3e-9, 1.0: -0.3e-9}
+    ref = OnsetReference(solver, lambda t: np.full((3, 2), z[t]), np.array([0.0, 1.0]))
+    want = 6 * 0.5 * (np.exp(-(2e-9 - 0.3e-9) / lam) + np.exp(-(2e-9 + 0.3e-9) / lam))
+    assert ref.track_force(fh) == pytest.approx(want, rel=1e-12)
+    assert ref.track_force(fh) > ref.flat_force(fh) == pytest.approx(6 * np.exp(-4.0), rel=1e-12)
+    assert ref.samples == 2 and OnsetReference(solver).track_force(fh) is None
+    # the window: one sample per step, at most MAX_WINDOW_SAMPLES
+    assert window_times(5e-6, 25e-6, 1e-7).size == 201 and window_times(0.0, 1e-3, 1e-7).size == 400
+    rel = bounds_relation(44.5, 44.3, 45.7, tol_mW=0.5)
+    assert rel["above_track_onset"] is True and rel["below_flat_onset"] is True
+    assert bounds_relation(43.0, 44.3, 42.0)["above_track_onset"] is False
+    assert bounds_relation(43.0, None, 42.0) == {"above_track_onset": None, "below_flat_onset": False,
+                                                 "tolerance_mW": 0.0}

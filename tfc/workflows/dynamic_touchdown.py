@@ -611,7 +611,7 @@ def _static_references(p: Plan, model, path, points: Mapping[float, Any]) -> dic
         track = onset_power(path, lambda pt: ref.track_force(pt.static.spacing), f_on,
                             what="static onset under the track (dynamics' law)", **opts)
     return {"flat": flat, "track": track, "rows": reference_rows(points, ref), "threshold_mN": f_on * 1e3,
-            "window_samples": None if ref.heights is None else int(ref.heights.shape[0])}
+            "window_samples": ref.samples}
 
 
 def _dynamic_runs(rec, p: Plan, points: Mapping[float, Any], tag: str) -> dict[float, dict]:

@@ -31,15 +31,15 @@ a rough moving track is *not* later than the static onset of the same law.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
 import numpy as np
 
 log = logging.getLogger(__name__)
 
-#: most time samples of the statistics window in the track reference (the mean converges as 1/N for a
-#: smooth integrand; the window is also sampled no finer than the dynamics' step)
+#: most time samples of the statistics window in the track reference (uniform; the dynamic run's
+#: statistics use one sample per step, which the reference matches up to this cap on its cost)
 MAX_WINDOW_SAMPLES = 400
 
 
@@ -51,12 +51,20 @@ class OnsetReference:
     ----------
     solver : InterfaceSolver
         The dynamics' interface law on the coupled loop's grid.
-    heights : ndarray, shape (N, nx, ny) or None
-        Disk heights :math:`z_d(x, y, t_k)` over the statistics window (m); None: no track.
+    heights : callable ``t -> (nx, ny) ndarray`` or None
+        Disk height :math:`z_d(x, y, t)` the dynamic runs see (m); None: no track.
+    times : ndarray
+        Sample times :math:`t_k` of the statistics window (s).
     """
 
     solver: Any
-    heights: np.ndarray | None
+    heights: Callable[[float], np.ndarray] | None = None
+    times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def samples(self) -> int | None:
+        """Number of window samples of the track mean (None without a track)."""
+        return None if self.heights is None else int(self.times.size)
 
     def flat_force(self, spacing: np.ndarray) -> float:
         """Contact force (elastic + asperity, N) on the flat disk: :math:`F_c[FH]`."""
@@ -64,11 +72,12 @@ class OnsetReference:
 
     def track_force(self, spacing: np.ndarray) -> float | None:
         """Time-mean contact force (N) of a rigid slider at ``spacing`` over the moving track
-        (module doc); None without a track."""
+        (module doc); None without a track. One (nx, ny) height field at a time: no (N, nx, ny)
+        array is held."""
         if self.heights is None:
             return None
         fh = np.asarray(spacing, float)
-        return float(np.mean([self.solver.evaluate(fh - z).contact_force for z in self.heights]))
+        return float(np.mean([self.solver.evaluate(fh - self.heights(t)).contact_force for t in self.times]))
 
 
 def window_times(settle: float, duration: float, step: float) -> np.ndarray:
@@ -82,7 +91,7 @@ def onset_reference(setup: Any, case: Any, model: Any) -> OnsetReference:
     """The :class:`OnsetReference` of a parsed dynamics ``setup`` (the workflow's
     ``[dynamic_touchdown.dynamics]``) on the coupled loop ``model``'s grid: the interface law
     (:func:`tfc.config.dynamics.build_interface`) and the track (:func:`tfc.config.two_dof.build_track`)
-    of the dynamic runs."""
+    of the dynamic runs, moved as they move it (:func:`tfc.dynamics.tracks.track_height_on_grid`)."""
     from ..assembly import static_problem
     from ..config.dynamics import build_interface
     from ..config.two_dof import build_track
@@ -92,14 +101,17 @@ def onset_reference(setup: Any, case: Any, model: Any) -> OnsetReference:
     law = build_interface(setup.interface, static_problem(case).interface)
     ab = model.airbearing
     solver = InterfaceSolver(law, model.grid, ab.cond)
-    heights = None
     disk = setup.disk
-    if disk["kind"] in ("synthetic", "track") and disk.get("mode", "moving") != "flat":
-        track, _ = build_track(disk)
-        t = window_times(setup.stats_start, setup.duration, setup.step)
-        heights = track_height_on_grid(track, model.grid.x, model.grid.y, t, ab.cond.speed, ab.cond.skew,
-                                       disk.get("mode", "moving"), disk.get("xi0", 0.0) or 0.0)
-    return OnsetReference(solver, heights)
+    mode = disk.get("mode", "moving")
+    if disk["kind"] not in ("synthetic", "track") or mode == "flat":
+        return OnsetReference(solver)
+    track, _ = build_track(disk)
+    x, y, xi0 = model.grid.x, model.grid.y, disk.get("xi0", 0.0) or 0.0
+
+    def heights(t: float) -> np.ndarray:
+        return track_height_on_grid(track, x, y, t, ab.cond.speed, ab.cond.skew, mode, xi0)
+
+    return OnsetReference(solver, heights, window_times(setup.stats_start, setup.duration, setup.step))
 
 
 def onset_power(path: Any, force: Callable[[Any], float], threshold: float, *, tol: float,
