@@ -29,6 +29,15 @@ def _restore_cli_logging():
     progress.set_reporter(reporter)
 
 
+@pytest.fixture
+def headline_reference():
+    """``headline_reference(name, headline)``: the headline of a coarse run of the quick start or a shipped
+    workflow against ``tests/headline_reference.json`` (tests/headline_reference.py)."""
+    from headline_reference import check
+
+    return check
+
+
 CHROMIUM = next((shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome") if shutil.which(n)), None)
 
 CHECK_SCRIPT = """<script>

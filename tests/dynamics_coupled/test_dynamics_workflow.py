@@ -195,7 +195,7 @@ def test_table_interface_keeps_its_numbers():
 
 
 @pytest.mark.slow
-def test_thermal_protrusion_example_touches(tmp_path):
+def test_thermal_protrusion_example_touches(tmp_path, headline_reference):
     """The shipped partial-contact TFC example at coarse settings (FE mesh 0.4, 25², 4 µs): the
     protrusion brings the slider into intermittent contact (mean contact force > 0, minimum
     spacing below the glide height)."""
@@ -212,3 +212,4 @@ def test_thermal_protrusion_example_touches(tmp_path):
     assert h["contact_force_mean_mN"] > 0.0
     assert h["min_spacing_min_nm"] < h["glide_height_nm"]
     assert h["min_spacing_min_nm"] > 0.0
+    headline_reference("dynamics_thermal_protrusion_contact.toml", h)

@@ -90,6 +90,11 @@ def test_touchdown_table_carries_the_metrics(touchdown_run):
     assert s["touchdown_metrics"]["spacing_transducer_nm"] == pytest.approx(s["touchdown_fh_transducer_nm"])
 
 
+def test_touchdown_headline_is_unchanged(touchdown_run, headline_reference):
+    """The quick start (workflows/touchdown_femto.toml) at these coarse settings gives the same numbers."""
+    headline_reference("touchdown_femto.toml", touchdown_run)
+
+
 def test_touchdown_grid_check_is_printed_and_recorded(touchdown_run):
     run = Path(touchdown_run["run_dir"])
     err = touchdown_run["grid_error_fh_transducer_nm"]

@@ -233,7 +233,7 @@ def test_the_dask_engine_gives_the_serial_numbers(smooth_serial, tmp_path):
 
 
 @pytest.mark.slow
-def test_shipped_workflow_runs_and_reports_both_touchdown_powers(tmp_path, capsys):
+def test_shipped_workflow_runs_and_reports_both_touchdown_powers(tmp_path, capsys, headline_reference):
     from tfc.cli import main
 
     assert main(["dynamic-touchdown", str(WF), "--out", str(tmp_path), "--json"]) == 0
@@ -253,6 +253,7 @@ def test_shipped_workflow_runs_and_reports_both_touchdown_powers(tmp_path, capsy
     summary = json.loads((run / "summary.json").read_text())
     assert summary["detectors"]["contact"]["power_mW"] == pd
     assert len(summary["power_runs"]) == len(rows)
+    headline_reference("dynamic_touchdown_femto.toml", out)
 
 
 def test_the_docs_page_lists_every_protocol_key_as_the_schema_says():

@@ -72,7 +72,7 @@ def test_static_api_result(tmp_path):
 
 
 @pytest.mark.slow   # a whole touch-down search (about 18 s of CPU at these settings)
-def test_index_opens_with_a_short_python_touchdown_that_runs(tmp_path, monkeypatch):
+def test_index_opens_with_a_short_python_touchdown_that_runs(tmp_path, monkeypatch, headline_reference):
     """docs/index.md opens with a Python touch-down example of at most 6 lines; it runs here at
     coarse settings (the same code, tfc.touchdown given the coarse overrides and a run folder)."""
     import tfc
@@ -99,6 +99,7 @@ def test_index_opens_with_a_short_python_touchdown_that_runs(tmp_path, monkeypat
     P, fh = r.arrays["power_mW"], r.arrays["fh_transducer_nm"]
     sweep = np.isin(P, [0, 20, 40, 60])
     assert sweep.sum() == 4 and np.all(np.diff(fh[sweep][np.argsort(P[sweep])]) < 0)   # the heater lowers the FH
+    headline_reference("quick-start-python", r.headline)
 
 
 def test_touchdown_records_a_failed_power_and_goes_on(tmp_path):

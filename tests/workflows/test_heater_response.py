@@ -33,7 +33,7 @@ def test_check_validates_the_shipped_workflow(capsys):
 
 
 @pytest.mark.slow
-def test_shipped_heater_response_runs(tmp_path, capsys):
+def test_shipped_heater_response_runs(tmp_path, capsys, headline_reference):
     argv = ["heater-response", str(WF), "--out", str(tmp_path), "--json",
             "--set", "case.solver.grid_nx=33", "--set", "case.solver.grid_ny=33",
             "--set", "heater_response.t_end_ms=10", "--set", "heater_response.store_per_decade=1"]
@@ -43,6 +43,7 @@ def test_shipped_heater_response_runs(tmp_path, capsys):
     assert out["final_protrusion_nm"] > 0 and out["max_step_balance_error"] < 1e-6
     assert out["bandwidth_3db_kHz"] > 0 and out["dc_gain_nm_per_mW"] == pytest.approx(
         out["final_protrusion_nm"] / 40.0, rel=1e-9)
+    headline_reference("heater_response_femto.toml", out)
     run = Path(out["run_dir"])
     for name in ("history.csv", "stored_times.csv", "frequency_response.csv", "response.png",
                  "frequency_response.png", "summary.json", "vtu/body.pvd"):

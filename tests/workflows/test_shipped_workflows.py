@@ -2,6 +2,7 @@
 settings (slow set), through the CLI as a user runs it, with ``--set`` overrides only."""
 import importlib
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -54,9 +55,34 @@ def test_shipped_workflow_dry_validates(name, capsys):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(RUNS))
-def test_shipped_workflow_runs_coarse(name, tmp_path, capsys):
+def test_shipped_workflow_runs_coarse(name, tmp_path, capsys, headline_reference):
     command, sets = RUNS[name]
     assert main([command, str(ROOT / "workflows" / name), "--out", str(tmp_path), "--json", *sets]) == 0
     out = json.loads(capsys.readouterr().out)
     run = Path(out["run_dir"])
     assert (run / "manifest.json").is_file() and (run / "summary.json").is_file()
+    headline_reference(name, out)
+
+
+def test_every_shipped_workflow_and_the_quick_start_have_reference_numbers():
+    """tests/headline_reference.json holds the coarse headline of the quick start and of every shipped
+    workflow, each recorded by a test that exists (tests/headline_reference.py)."""
+    import headline_reference as hr
+
+    assert set(hr.SOURCES) == set(SHIPPED) | {"quick-start-python"}
+    ref = json.loads(hr.REFERENCE.read_text())
+    assert set(hr.SOURCES) <= set(ref), f"missing reference headlines: run `{hr.REGENERATE}`"
+    for node in hr.SOURCES.values():
+        path, _, func = node.partition("::")
+        assert f"def {func.split('[')[0]}(" in (ROOT / path).read_text(), node
+
+
+def test_a_drifted_headline_names_the_quantity_and_the_command():
+    import headline_reference as hr
+
+    ref = json.loads(hr.REFERENCE.read_text())["two_dof_ono_yamane.toml"]
+    q, v = next(iter(ref.items()))
+    hr.check("two_dof_ono_yamane.toml", ref)   # dotted paths are their own headline: the reference passes
+    hr.check("two_dof_ono_yamane.toml", {**ref, q: v * (1 + 1e-7)})   # within the tolerance
+    with pytest.raises(AssertionError, match=rf"(?s){re.escape(q)}: reference .*{re.escape(hr.REGENERATE)}"):
+        hr.check("two_dof_ono_yamane.toml", {**ref, q: v * (1 + 1e-5) + 1e-6})

@@ -131,7 +131,7 @@ def test_touchdown_from_cml_files_maps_tfcrun(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_shipped_compare_file_gives_a_full_table(tmp_path, capsys):
+def test_shipped_compare_file_gives_a_full_table(tmp_path, capsys, headline_reference):
     """workflows/compare_heat_models_femto.toml at coarse settings and one ambient temperature:
     every model reaches its touch-down, no row is lost (the full file: see the report)."""
     out = run_json(capsys, "compare-heat-models", str(ROOT / "workflows" / "compare_heat_models_femto.toml"),
@@ -147,3 +147,4 @@ def test_shipped_compare_file_gives_a_full_table(tmp_path, capsys):
     for r in td.values():
         assert 20.0 < r["touchdown_power_mW"] < 300.0 and 0.95 < r["min_spacing_nm"] < 1.5, td
         assert r["termination"] in ("crossing", "crash-after-halving"), td
+    headline_reference("compare_heat_models_femto.toml", out)

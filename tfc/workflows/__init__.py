@@ -17,8 +17,8 @@ Adding a workflow
 1. Write ``tfc/workflows/<kind>.py`` with a runner
    ``run_<kind>_workflow(doc, *, base_dir, out_root) -> WorkflowResult`` that turns the case into
    physics objects with :mod:`tfc.assembly` (``static_problem``, ``coupled_loop``, ``fe_body``,
-   ``dynamics_run``, ...), writes a :class:`tfc.io.records.RunRecord` of kind ``<kind>`` and
-   returns the run directory and its headline (display units, unit in every key); register it at
+   ``dynamics_run``, ...), writes a :class:`tfc.io.records.RunRecord` of kind ``<kind>`` (opened with
+   :func:`tfc.workflows.base.run_record`, which hands it the kind's citation) and returns the run directory and its headline (display units, unit in every key); register it at
    the end of the module: ``WORKFLOWS.add("<kind>", run_<kind>_workflow)`` (its summary and
    citation are declared once, in step 3).
 2. Declare its ``[<kind>]`` table as a ``PROTOCOL`` :class:`tfc.config.schema.Section` and list
