@@ -366,12 +366,14 @@ def newton_pressure(network: FluxNetwork, flux_fn, P0: np.ndarray, *, tol: float
                     continue
             chord = False  # poor contraction: refactorize at the current iterate
         lu = None  # release the previous factorization first: one LU alive at a time (memory)
-        lu = factorize(network.jacobian(ff), what, history, network.order, solver=network.linear_solver)
+        J = network.jacobian(ff)
+        ff = None  # the line search replaces it: its face arrays go before the factorization (memory)
+        lu = factorize(J, what, history, network.order, solver=network.linear_solver)
+        del J
         nfac += 1
         stale = False
         if rmax <= tol:
             return P, NewtonInfo(it - 1, rmax, history, nfac), lu
-        ff = None  # its Jacobian is factorized; the line search replaces it (memory: face arrays)
         dP = lu.solve(-R)
         if not np.all(np.isfinite(dP)):
             raise ConvergenceError(what, history, "non-finite Newton step")
@@ -485,7 +487,10 @@ class AMGKrylovSolve:
     def solve(self, b: np.ndarray) -> np.ndarray:
         b = np.asarray(b, dtype=float)
         if b.ndim == 2:   # a few right-hand sides (attitude sensitivities), one Krylov solve each
-            return np.column_stack([self._solve(b[:, k]) for k in range(b.shape[1])])
+            x = np.empty_like(b)
+            for k in range(b.shape[1]):
+                x[:, k] = self._solve(np.ascontiguousarray(b[:, k]))
+            return x
         return self._solve(b)
 
     def _solve(self, b: np.ndarray) -> np.ndarray:

@@ -366,9 +366,11 @@ class StaticAirBearing:
         hf = sol.h_faces
         ff = self.flux_function(hf, want_dh=True)(*self.net.gather(sol.P_int))
         C = self.net.sensitivity(ff, self.face_basis)
+        J = self.net.jacobian(ff) if sol.lu is None else None
+        ff = None  # the face fluxes and their derivatives go before the factorization and solves (memory)
         if sol.lu is None:  # released to save memory (one LU alive at a time): factorize again
-            sol.lu = factorize(self.net.jacobian(ff), "attitude sensitivity", order=self.net.order,
-                               solver=self.net.linear_solver)
+            sol.lu = factorize(J, "attitude sensitivity", order=self.net.order, solver=self.net.linear_solver)
+        del J
         return -sol.lu.solve(C)
 
     def shear_torques(self, sol: PressureSolution) -> np.ndarray:
