@@ -520,7 +520,14 @@ def _builtin(name: str, L: float, W: float, T: float, defaults: Mapping[str, Any
 _ON_DOME = {"writer_length_um": 6.0, "heater_x_offset_um": 0.0, "heater_recess_um": 6.0,
             "metal_structures": True}
 
-BODY_MODELS.add("femto-tfc", _builtin("femto-tfc", 0.85e-3, 0.70e-3, 0.23e-3, dict(_ON_DOME)),
+#: femto-tfc: the transducer (the reader) between its NiFe shield and the NiFe pole across a
+#: 0.1 µm read gap (the heater film's thickness), not in the middle of a 3 µm gap: the metal's
+#: pole-tip protrusion then peaks at the transducer, where the 3 µm gap left it in a valley
+#: between two NiFe ridges and put the closest point at 193² on the trailing ridge, 2.8 µm behind
+#: it, 0.40 nm below it; now 0.06 nm (docs/fem.md, "Metal structures").
+_READ_GAP = {"pole_gap_um": 0.1}
+
+BODY_MODELS.add("femto-tfc", _builtin("femto-tfc", 0.85e-3, 0.70e-3, 0.23e-3, dict(_ON_DOME, **_READ_GAP)),
                 summary="femto slider 0.85x0.70x0.23 mm, AlTiC + 35 µm alumina overcoat, 6 µm effective "
                         "reader/writer block with NiFe shield and pole at its faces and a Cu coil behind "
                         "it, 0.1x22x4.5 µm heater inside it at the transducer, 6 µm behind the ABS (dome "

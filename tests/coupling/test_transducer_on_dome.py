@@ -113,3 +113,33 @@ def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power
     heater = np.unique(bm.mesh.t[:, bm.region_id == bm.region_names.index(model.body.body.heater)])
     rise_K_per_mW = float(sol.temperature[heater].max() - sol.ambient_temperature) / power_mW
     assert 0.5 <= rise_K_per_mW <= 3.0, rise_K_per_mW
+
+
+def _fe_node_spacing_gap(body_overrides, pitch=110e-6, power_mW=50.0, htc=1e6):
+    """Transducer spacing minus the minimum spacing over the FE ABS nodes of the femto-tfc
+    trailing pad (nm), for the body alone under a uniform ABS coefficient at the attitude of the
+    quick start's touch-down (pitch 110 µrad: the spacing falls 0.11 nm per µm toward the
+    trailing edge). The FE nodes sample the dome finer than any air-bearing grid (0.1–1 µm along
+    x at the transducer), so a ridge the 193² grid sees (1.5 µm cells) is seen here too."""
+    from fem_models import AbsLoad, BODY_MODELS, SliderBody
+
+    xt, yt = 0.835e-3, 0.35e-3   # the femto-tfc slider's transducer (L − 15 µm, W/2)
+    body = SliderBody(BODY_MODELS.get("femto-tfc")((xt, yt), mesh_resolution=0.5, **body_overrides),
+                      cache=False)
+    sol = body.solve(power_mW * 1e-3, AbsLoad(htc=htc))
+    bm = sol.body_mesh
+    X, Y = np.meshgrid(bm.x, bm.y, indexing="ij")
+    h = pitch * (xt - X) - sol.relative_protrusion()   # spacing up to a constant
+    pad = (X >= xt - 20e-6) & (X <= 0.845e-3) & (np.abs(Y - yt) <= 20e-6)   # the pad ends at 0.845 mm
+    j = int(np.argmin(np.abs(bm.y - yt)))
+    return (np.interp(xt, bm.x, h[:, j]) - h[pad].min()) * 1e9
+
+
+def test_femto_tfc_transducer_is_the_closest_fe_node_of_the_pad():
+    """The quick start's body at production sampling, cheaply (one FE solve, no air bearing):
+    the transducer between the shield and the pole across the 0.1 µm read gap is within
+    0.3 nm of the pad's closest point (measured 0.10 nm); the 3 µm gap of the other effective
+    bodies leaves it in a valley between two NiFe ridges and the trailing ridge 1.5 µm behind it
+    closer to the disk by more (measured 0.64 nm) — the 0.40 nm the 193² quick start showed."""
+    assert _fe_node_spacing_gap({}) <= 0.3
+    assert _fe_node_spacing_gap({"pole_gap_um": 3.0}) > 0.3
