@@ -529,8 +529,8 @@ _READ_GAP = {"pole_gap_um": 0.1}
 
 BODY_MODELS.add("femto-tfc", _builtin("femto-tfc", 0.85e-3, 0.70e-3, 0.23e-3, dict(_ON_DOME, **_READ_GAP)),
                 summary="femto slider 0.85x0.70x0.23 mm, AlTiC + 35 µm alumina overcoat, 6 µm effective "
-                        "reader/writer block with NiFe shield and pole at its faces and a Cu coil behind "
-                        "it, 0.1x22x4.5 µm heater inside it at the transducer, 6 µm behind the ABS (dome "
+                        "reader/writer block with a NiFe shield and pole either side of a 0.1 µm read gap "
+                        "at the transducer, 0.1x22x4.5 µm heater in the gap, 6 µm behind the ABS (dome "
                         "on the transducer)",
                 citation="spec §13 (CML TFC workflow materials and heater sample); docs/fem.md")
 BODY_MODELS.add("pico-tfc", _builtin("pico-tfc", 1.25e-3, 1.00e-3, 0.30e-3,

@@ -322,6 +322,9 @@ COUPLING = Section("coupling", "The static TFC loop: air bearing ⇄ heat transf
     F("grid_check_order_body", "float", None, "Order assumed for the FE-body companion (default: "
       "grid_check_order; trilinear elements converge at order 2 where the heater is resolved).", min=0.1, max=4.0,
       nullable=True),
+    F("grid_check_levels", "int", 2, "Discretizations per grid check: 2 (fine and coarse, the order assumed) or "
+      "3 (a middle companion coarsened by sqrt(grid_check_ratio) as well: the order observed, capped by the "
+      "assumed one; a non-monotone sequence falls back to the assumed order).", min=2, max=3),
 ))
 
 OUTPUTS = Section("outputs", "What a run writes besides its summary.", (

@@ -25,7 +25,27 @@ family. The FE body's trilinear hexahedra converge at order 2 where the heater a
 (femto-tfc at 60 mW, mesh_resolution 0.5 / 0.707 / 1.0 at 97²: minimum spacing 1.215 / 1.150 /
 1.118 nm, successive differences 0.065 and 0.032 nm, observed order 2.0; transducer FH 2.4; the
 peak protrusion, a maximum over nodes, 0.6), so ``grid_check_order_body`` may say so for that
-companion. The error of a *difference* between two results on the same discretization (heat model
+companion.
+
+With ``levels = 3`` (``[coupling] grid_check_levels``) each companion gets a middle one,
+coarsened by ``s = √r`` (air bearing ``n_m = round((n − 1)/s) + 1``, FE mesh ``mesh_resolution / s``),
+and the order is *observed* instead of assumed (Roache 1998, §5.4): from ``ε_f = q_m − q_f`` and
+``ε_c = q_c − q_m``, ``R = ε_c/ε_f``, ``p_obs = ln R / ln s`` and
+
+.. math:: e_f = \\frac{|ε_f|}{s^{p} - 1}, \\qquad p = \\min(p_{obs}, p_{assumed}),
+
+which is ``|ε_f|/(R − 1)`` (no ratio needed) where the sequence converges no faster than assumed;
+the assumed order caps it, so an observation can only make the estimate more conservative. A
+sequence that does not converge monotonically (``R ≤ 1`` or ``ε_f``, ``ε_c`` of opposite sign) has
+no observed order: its estimate is half the range of the three results (the uncertainty of an
+oscillating sequence, F. Stern et al., J. Fluids Eng. 123:793, 2001, §"Verification"), never
+less than the two-level estimate at the assumed order from the coarse level, and says so. Why it matters: the quick start's FE body (femto-tfc
+with its metal structures, 193², 48 mW) shows an observed order of about 0.9 for the dome
+amplitude at mesh resolution 0.5 / 0.707 / 1.0 (transducer protrusion under a fixed ABS load
+12.751 / 13.026 / 13.228 nm), not the 2 assumed for it before — the two-level estimate at order 2
+under-stated its FE error about threefold.
+
+The error of a *difference* between two results on the same discretization (heat model
 A minus baseline B) is estimated the same way from the differences, ``|Δ_f − Δ_c| / (r^p − 1)``:
 most of the discretization error cancels in it.
 
@@ -37,6 +57,7 @@ and never fails the run.
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, replace
 from typing import Any, Mapping, Sequence
 
@@ -49,6 +70,7 @@ log = logging.getLogger(__name__)
 #: Quantities (display units) every estimate covers.
 QUANTITIES = ("fh_transducer_nm", "min_spacing_nm", "peak_protrusion_nm", "pitch_urad")
 MODES = ("both", "air-bearing", "body", "off")
+LEVELS = (2, 3)
 
 
 def richardson_error(fine: float, coarse: float, ratio: float, order: float) -> float:
@@ -56,6 +78,27 @@ def richardson_error(fine: float, coarse: float, ratio: float, order: float) -> 
     if not (ratio > 1.0 and order > 0.0):
         raise ValueError(f"need ratio > 1 and order > 0, got ratio={ratio!r}, order={order!r}")
     return abs(float(fine) - float(coarse)) / (ratio ** order - 1.0)
+
+
+def observed_richardson(fine: float, mid: float, coarse: float, step: float, order: float
+                        ) -> tuple[float, float | None]:
+    """Three-level Richardson estimate (see module docstring): ``(error of fine, observed order)``.
+
+    ``step`` is the coarsening ratio between successive levels (``√r``), ``order`` the assumed
+    order that caps the observed one. Where the sequence does not converge monotonically the
+    observed order is ``None`` and the error half the range of the three, at least the two-level
+    estimate at ``order`` from ``coarse``.
+    """
+    if not (step > 1.0 and order > 0.0):
+        raise ValueError(f"need step > 1 and order > 0, got step={step!r}, order={order!r}")
+    e_f, e_c = float(mid) - float(fine), float(coarse) - float(mid)
+    if e_f == 0.0 and e_c == 0.0:
+        return 0.0, None
+    if e_f * e_c > 0.0 and abs(e_c) > abs(e_f):
+        p_obs = math.log(e_c / e_f) / math.log(step)
+        return abs(e_f) / (step ** min(p_obs, order) - 1.0), p_obs
+    spread = 0.5 * (max(fine, mid, coarse) - min(fine, mid, coarse))
+    return max(spread, richardson_error(fine, coarse, step * step, order)), None
 
 
 def coarse_grid_size(n: int, ratio: int) -> int:
@@ -105,25 +148,37 @@ class GridCheck:
     order_body : float, optional
         Order assumed for the FE-body companion (``[coupling] grid_check_order_body``; default
         ``order``).
+    levels : {2, 3}
+        Discretizations per component (``[coupling] grid_check_levels``): 3 adds a middle
+        companion coarsened by √r and observes the order (module docstring).
     """
 
     def __init__(self, model, mode: str = "both", ratio: int = 2, order: float = 1.0,
-                 order_body: float | None = None):
+                 order_body: float | None = None, levels: int = 2):
         if mode not in MODES:
             raise ConfigError([Problem("coupling.grid_check", f"allowed: {', '.join(MODES)}", mode)])
+        if levels not in LEVELS:
+            raise ConfigError([Problem("coupling.grid_check_levels", "allowed: 2, 3", levels)])
         self.model, self.mode, self.ratio, self.order = model, mode, int(ratio), float(order)
+        self.levels = int(levels)
         self.orders = {"air_bearing": self.order, "body": self.order if order_body is None else float(order_body)}
         self.companions: dict[str, Any] = {}
+        self.middles: dict[str, Any] = {}       # levels = 3: the companion between fine and coarse
+        self.steps: dict[str, float] = {}       # ... and the nominal ratio of each of its two steps
         self.ratios: dict[str, float] = {}
         if mode in ("both", "air-bearing"):
             nx, ny = model.grid.nx, model.grid.ny
             g = (coarse_grid_size(nx, ratio), coarse_grid_size(ny, ratio))
             self.companions["air_bearing"] = model.companion(grid=g, body=model.body)
             self.ratios["air_bearing"] = (nx - 1) / (g[0] - 1)
+            m = tuple(int(round((n - 1) / math.sqrt(self.ratios["air_bearing"]))) + 1 for n in (nx, ny))
+            if self.levels == 3 and g[0] < m[0] < nx and g[1] < m[1] < ny:
+                self.middles["air_bearing"] = model.companion(grid=m, body=model.body)
+                self.steps["air_bearing"] = math.sqrt(self.ratios["air_bearing"])
         self.unavailable: dict[str, str] = {}
         if mode in ("both", "body"):
             try:
-                body = self._coarse_body()
+                body, factor = self._coarse_body()
             except ConfigError as exc:   # e.g. the coarse mesh breaks the element aspect limit
                 self.unavailable["body"] = str(exc).splitlines()[-1].split(";")[0].strip(" -")
                 log.warning("grid check: no coarse FE companion (%s)", self.unavailable["body"])
@@ -132,6 +187,11 @@ class GridCheck:
                 if r > 1.0:   # else the mesh cannot get coarser: no estimate from it
                     self.companions["body"] = model.companion(grid=(model.grid.nx, model.grid.ny), body=body)
                     self.ratios["body"] = r
+                    if self.levels == 3:
+                        mid, _ = self._coarse_body((math.sqrt(factor),))
+                        if body.dofs < mid.dofs < model.body.dofs:
+                            self.middles["body"] = model.companion(grid=(model.grid.nx, model.grid.ny), body=mid)
+                            self.steps["body"] = math.sqrt(factor)
                 else:
                     self.unavailable["body"] = "the FE mesh does not get coarser"
 
@@ -142,34 +202,39 @@ class GridCheck:
         if c.grid_check == "off":
             return None
         return cls(model, c.grid_check, c.grid_check_ratio, c.grid_check_order,
-                   getattr(c, "grid_check_order_body", None))
+                   getattr(c, "grid_check_order_body", None), getattr(c, "grid_check_levels", 2))
 
-    def _coarse_body(self):
-        """The FE body with element sizes × r, or × √r where × r breaks the mesh's element
-        aspect limit (the effective ratio is measured from the DOF counts either way)."""
+    def _coarse_body(self, factors=None):
+        """``(body, factor)``: the FE body with element sizes × the first of ``factors`` (default
+        r, then √r where × r breaks the mesh's element aspect limit) that makes a valid mesh (the
+        two-level effective ratio is measured from the DOF counts either way)."""
         from fem_models import SliderBody
 
         fine = self.model.body
         bm = fine.body
         err = None
-        for factor in (self.ratio, self.ratio ** 0.5):
+        for factor in factors or (self.ratio, self.ratio ** 0.5):
             try:
                 return SliderBody(bm.with_resolution(bm.mesh.resolution / factor),
                                   ambient_temperature=fine.ambient_temperature,
                                   reference_temperature=fine.reference_temperature,
-                                  constraint=self.model.case.coupling.constraint, window=fine.window)
+                                  constraint=self.model.case.coupling.constraint, window=fine.window), factor
             except ConfigError as exc:
                 err = exc
         raise err
 
     def describe(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"mode": self.mode, "ratio": self.ratio, "order": self.order}
+        out: dict[str, Any] = {"mode": self.mode, "ratio": self.ratio, "order": self.order, "levels": self.levels}
         if self.orders["body"] != self.order:
             out["order_body"] = self.orders["body"]
         if "air_bearing" in self.companions:
             out["air_bearing_grid"] = self.companions["air_bearing"].grid.describe()
+        if "air_bearing" in self.middles:
+            out["air_bearing_middle_grid"] = self.middles["air_bearing"].grid.describe()
         if "body" in self.companions:
             out["body_dofs"] = int(self.companions["body"].body.dofs)
+        if "body" in self.middles:
+            out["body_middle_dofs"] = int(self.middles["body"].body.dofs)
         out["effective_ratios"] = dict(self.ratios)
         out.update({f"{k}_unavailable": v for k, v in self.unavailable.items()})
         return out
@@ -185,20 +250,39 @@ class GridCheck:
         out: dict[str, Any] = {"power_mW": point.power * 1e3, "order": self.order, "fine": fine}
         total = {q: 0.0 for q in QUANTITIES}
         complete = bool(self.companions)
-        for name, comp in self.companions.items():
-            r = self.ratios[name]
-            label = comp.grid.describe() if name == "air_bearing" else f"{comp.body.dofs} FE dofs"
+
+        def label(name, comp):
+            return comp.grid.describe() if name == "air_bearing" else f"{comp.body.dofs} FE dofs"
+
+        def solve(name, comp):
             try:
-                cp = comp.equilibrium(point.power, _on_grid(point, comp.grid), heat_options=heat_options)
+                return quantities(comp.equilibrium(point.power, _on_grid(point, comp.grid), heat_options=heat_options))
             except (CrashError, ConvergenceError) as exc:
-                log.warning("grid check (%s, %s) at %.4g mW failed: %s", name, label, point.power * 1e3, exc)
-                out[name] = {"discretization": label, "ratio": r, "failed": str(exc).splitlines()[0]}
+                log.warning("grid check (%s, %s) at %.4g mW failed: %s", name, label(name, comp),
+                            point.power * 1e3, exc)
+                return str(exc).splitlines()[0]
+
+        for name, comp in self.companions.items():
+            r, p = self.ratios[name], self.orders[name]
+            coarse = solve(name, comp)
+            if isinstance(coarse, str):
+                out[name] = {"discretization": label(name, comp), "ratio": r, "failed": coarse}
                 complete = False
                 continue
-            coarse = quantities(cp)
-            p = self.orders[name]
             err = {q: richardson_error(fine[q], coarse[q], r, p) for q in QUANTITIES}
-            out[name] = {"discretization": label, "ratio": r, "order": p, "coarse": coarse, "error": err}
+            entry = {"discretization": label(name, comp), "ratio": r, "order": p, "coarse": coarse, "error": err}
+            mid_comp = self.middles.get(name)
+            mid = None if mid_comp is None else solve(name, mid_comp)
+            if isinstance(mid, dict):   # three levels: the observed order replaces the assumed one
+                s = self.steps[name]
+                obs = {q: observed_richardson(fine[q], mid[q], coarse[q], s, p) for q in QUANTITIES}
+                err = {q: obs[q][0] for q in QUANTITIES}
+                entry.update(error=err, middle=mid, middle_discretization=label(name, mid_comp), step=s,
+                             observed_order={q: obs[q][1] for q in QUANTITIES},
+                             orders={q: p if obs[q][1] is None else min(obs[q][1], p) for q in QUANTITIES})
+            elif mid is not None:
+                entry["middle_failed"] = mid   # the two-level estimate at the assumed order stands
+            out[name] = entry
             for q in QUANTITIES:
                 total[q] += err[q]
         for name, reason in self.unavailable.items():   # said, so a partial estimate reads as one
@@ -221,7 +305,11 @@ def difference_error(a: Mapping[str, Any], b: Mapping[str, Any], quantity: str =
             return None
         d_f = a["fine"][quantity] - b["fine"][quantity]
         d_c = ca["coarse"][quantity] - cb["coarse"][quantity]
-        total += richardson_error(d_f, d_c, ca["ratio"], ca.get("order", a["order"]))
+        if "middle" in ca and "middle" in cb:   # three levels: the difference's own observed order
+            d_m = ca["middle"][quantity] - cb["middle"][quantity]
+            total += observed_richardson(d_f, d_m, d_c, ca["step"], ca.get("order", a["order"]))[0]
+        else:
+            total += richardson_error(d_f, d_c, ca["ratio"], ca.get("order", a["order"]))
         any_ = True
     return total if any_ else None
 
@@ -238,7 +326,10 @@ def summary_line(est: Mapping[str, Any], quantity: str = "fh_transducer_nm") -> 
         elif "failed" in c:
             parts.append(f"{name.replace('_', ' ')} {c['discretization']}: failed")
         else:
-            parts.append(f"{name.replace('_', ' ')} {c['discretization']}: {c['error'][quantity]:.3g}")
+            obs = (c.get("observed_order") or {}).get(quantity, False)
+            how = "" if obs is False else (" (not monotone)" if obs is None
+                                          else f" (via {c['middle_discretization']}, observed order {obs:.2g})")
+            parts.append(f"{name.replace('_', ' ')} {c['discretization']}{how}: {c['error'][quantity]:.3g}")
     total = est.get(f"error_{quantity}")
     shown = "unknown" if total is None else f"{total:.3g}"
     return f"{est['power_mW']:g} mW: grid error of {quantity} ≈ {shown} ({'; '.join(parts)})"
@@ -248,8 +339,12 @@ def estimates_table(estimates: Sequence[Mapping[str, Any]]) -> tuple[list[str], 
     """CSV header and rows of a list of estimates (one row per estimate)."""
     cols = ["power_mW"] + [f"fine_{q}" for q in QUANTITIES] + [f"error_{q}" for q in QUANTITIES]
     comps = [n for n in ("air_bearing", "body") if any(n in e for e in estimates)]
+    mids = [n for n in comps if any("middle" in (e.get(n) or {}) for e in estimates)]
     for n in comps:
         cols += [f"{n}_discretization", f"{n}_ratio"] + [f"{n}_coarse_{q}" for q in QUANTITIES]
+        if n in mids:
+            cols += [f"{n}_middle_discretization"] + [f"{n}_middle_{q}" for q in QUANTITIES]
+            cols += [f"{n}_observed_order_{q}" for q in QUANTITIES]
     rows = []
     for e in estimates:
         row = [e["power_mW"]] + [e["fine"][q] for q in QUANTITIES] + [e.get(f"error_{q}") for q in QUANTITIES]
@@ -257,5 +352,8 @@ def estimates_table(estimates: Sequence[Mapping[str, Any]]) -> tuple[list[str], 
             c = e.get(n) or {}
             row += [c.get("discretization"), c.get("ratio")]
             row += [(c.get("coarse") or {}).get(q) for q in QUANTITIES]
+            if n in mids:
+                row += [c.get("middle_discretization")] + [(c.get("middle") or {}).get(q) for q in QUANTITIES]
+                row += [(c.get("observed_order") or {}).get(q) for q in QUANTITIES]
         rows.append(row)
     return cols, rows
