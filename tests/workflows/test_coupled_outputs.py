@@ -97,9 +97,15 @@ def test_touchdown_grid_check_is_printed_and_recorded(touchdown_run):
     s = json.loads((run / "summary.json").read_text())
     g = s["grid_check"]
     assert g["air_bearing"]["discretization"] == "25x25" and g["air_bearing"]["ratio"] == 2.0
-    # the estimate is the Richardson formula on the recorded fine and coarse values (p = 1, r = 2)
-    fine, coarse = g["fine"]["fh_transducer_nm"], g["air_bearing"]["coarse"]["fh_transducer_nm"]
-    assert g["air_bearing"]["error"]["fh_transducer_nm"] == pytest.approx(abs(fine - coarse))
+    # the estimate is the Richardson formula on the recorded values: the quick start's three
+    # levels (grid_check_levels = 3: 49² → 35² → 25², the order observed, capped at p = 1)
+    from tfc.coupling.resolution import observed_richardson
+
+    ab = g["air_bearing"]
+    fine, coarse = g["fine"]["fh_transducer_nm"], ab["coarse"]["fh_transducer_nm"]
+    assert ab["middle_discretization"] == "35x35" and ab["step"] == pytest.approx(2 ** 0.5)
+    expected = observed_richardson(fine, ab["middle"]["fh_transducer_nm"], coarse, ab["step"], 1.0)[0]
+    assert ab["error"]["fh_transducer_nm"] == pytest.approx(expected)
     assert s["touchdown_power_grid_error_mW"] > 0
     rows = read_csv(run / "grid_check.csv")
     assert len(rows) == 1 and float(rows[0]["error_fh_transducer_nm"]) == pytest.approx(err)

@@ -320,7 +320,8 @@ COUPLING = Section("coupling", "The static TFC loop: air bearing ⇄ heat transf
     F("grid_check_order", "float", 1.0, "Order of accuracy assumed by the Richardson estimate (1: the rail "
       "edges make the Reynolds solution first order near them).", min=0.1, max=4.0),
     F("grid_check_order_body", "float", None, "Order assumed for the FE-body companion (default: "
-      "grid_check_order; trilinear elements converge at order 2 where the heater is resolved).", min=0.1, max=4.0,
+      "grid_check_order; 2 is the trilinear elements' formal order, observed only where the body is resolved; "
+      "with grid_check_levels = 3 it caps the observed order).", min=0.1, max=4.0,
       nullable=True),
     F("grid_check_levels", "int", 2, "Discretizations per grid check: 2 (fine and coarse, the order assumed) or "
       "3 (a middle companion coarsened by sqrt(grid_check_ratio) as well: the order observed, capped by the "

@@ -24,8 +24,8 @@ FH at 20 mW on 49², 97², 193²) shows an apparent order between 0.5 and 1.8 de
 family. The FE body's trilinear hexahedra converge at order 2 where the heater and the layers are resolved
 (femto-tfc at 60 mW, mesh_resolution 0.5 / 0.707 / 1.0 at 97²: minimum spacing 1.215 / 1.150 /
 1.118 nm, successive differences 0.065 and 0.032 nm, observed order 2.0; transducer FH 2.4; the
-peak protrusion, a maximum over nodes, 0.6), so ``grid_check_order_body`` may say so for that
-companion.
+peak protrusion, a maximum over nodes, 0.6; measured on the body before its metal structures), so
+``grid_check_order_body`` may say so for that companion — where it has been observed on that body.
 
 With ``levels = 3`` (``[coupling] grid_check_levels``) each companion gets a middle one,
 coarsened by ``s = √r`` (air bearing ``n_m = round((n − 1)/s) + 1``, FE mesh ``mesh_resolution / s``),
@@ -39,11 +39,11 @@ the assumed order caps it, so an observation can only make the estimate more con
 sequence that does not converge monotonically (``R ≤ 1`` or ``ε_f``, ``ε_c`` of opposite sign) has
 no observed order: its estimate is half the range of the three results (the uncertainty of an
 oscillating sequence, F. Stern et al., J. Fluids Eng. 123:793, 2001, §"Verification"), never
-less than the two-level estimate at the assumed order from the coarse level, and says so. Why it matters: the quick start's FE body (femto-tfc
-with its metal structures, 193², 48 mW) shows an observed order of about 0.9 for the dome
-amplitude at mesh resolution 0.5 / 0.707 / 1.0 (transducer protrusion under a fixed ABS load
-12.751 / 13.026 / 13.228 nm), not the 2 assumed for it before — the two-level estimate at order 2
-under-stated its FE error about threefold.
+less than the two-level estimate at the assumed order from the coarse level, and says so.
+Why it matters (the quick start, femto-tfc at 193² and 47.7 mW, docs/tfc_loop.md "Grid
+check"): its FE mesh at resolution 0.5 / 0.707 / 1.0 converges at an observed order of 1.33 in
+the minimum spacing (0.080 nm, where order 2 with the DOF-count ratio said 0.063 nm), and the
+air bearing at 97² / 137² / 193² oscillates (0.052 nm, where the nested 97² alone said 0.031 nm).
 
 The error of a *difference* between two results on the same discretization (heat model
 A minus baseline B) is estimated the same way from the differences, ``|Δ_f − Δ_c| / (r^p − 1)``:
