@@ -187,9 +187,12 @@ class GridCheck:
                 if r > 1.0:   # else the mesh cannot get coarser: no estimate from it
                     self.companions["body"] = model.companion(grid=(model.grid.nx, model.grid.ny), body=body)
                     self.ratios["body"] = r
-                    if self.levels == 3:
-                        mid, _ = self._coarse_body((math.sqrt(factor),))
-                        if body.dofs < mid.dofs < model.body.dofs:
+                    try:
+                        mid = self._coarse_body((math.sqrt(factor),))[0] if self.levels == 3 else None
+                    except ConfigError as exc:   # no middle mesh: the two-level estimate stands
+                        mid = None
+                        log.warning("grid check: no middle FE companion (%s)", str(exc).splitlines()[-1])
+                    if mid is not None and body.dofs < mid.dofs < model.body.dofs:
                             self.middles["body"] = model.companion(grid=(model.grid.nx, model.grid.ny), body=mid)
                             self.steps["body"] = math.sqrt(factor)
                 else:
