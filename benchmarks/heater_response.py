@@ -11,7 +11,7 @@ Usage::
 
     python benchmarks/heater_response.py [--resolution 1.1] [--power-mW 40] [--htc 1e5]
                                          [--scheme bdf2] [--tolerance 1e-4] [--t-end-ms 10]
-                                         [--capacity consistent|lumped] [--solver-tol 1e-11]
+                                         [--capacity consistent|lumped] [--solver-tol 1e-9]
 
 ``--resolution 1.1`` gives 150k elastic DOFs (``SliderBody.dofs``; 50k temperature DOFs).
 Timings depend on the machine load (the development machine is shared).
@@ -54,7 +54,7 @@ def main() -> None:
     ap.add_argument("--tolerance", type=float, default=1e-4)
     ap.add_argument("--t-end-ms", type=float, default=10.0)
     ap.add_argument("--capacity", default="consistent", choices=("consistent", "lumped"))
-    ap.add_argument("--solver-tol", type=float, default=1e-11, help="relative CG residual per step")
+    ap.add_argument("--solver-tol", type=float, default=StepControl.solver_tol, help="relative CG residual per step")
     a = ap.parse_args()
 
     def emit(name, value, unit, **extra):

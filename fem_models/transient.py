@@ -32,12 +32,16 @@ largest temperature rise; the step is rejected above ``tolerance`` and the next 
 :math:`\\Delta t\\,\\min(g, \\max(0.2, 0.9\\,(tol/err)^{1/(p+1)}))`. The stepper lands on every
 power jump and every store time.
 
-Linear solves: preconditioned CG on :math:`\\alpha C + \\gamma K`. The preconditioner — the
-Ruge–Stüben AMG hierarchy of the vertex-quadrature surrogate (as
-:class:`fem_models.elasticity.AMGSolver`), or for small bodies the sparse LU of the operator — is
-built once per bin of :math:`\\alpha/\\gamma` (factor 2 wide) and reused by every step whose
-coefficient falls in it: the operators of one bin are spectrally equivalent within 2, so the
-CG count barely changes.
+Linear solves: preconditioned CG on :math:`\\alpha C + \\gamma K` for the step's increment,
+started from the predictor's (the extrapolation of the previous states), to a relative residual
+``solver_tol``. The preconditioner is built once per bin of :math:`\\alpha/\\gamma` (factor 2
+wide) and reused by every step whose coefficient falls in it (the operators of one bin are
+spectrally equivalent within 2): for small bodies the sparse LU of the bin's operator; for large
+ones a V-cycle whose coarse levels are the Ruge–Stüben hierarchy of the bin's vertex-quadrature
+surrogate :math:`K_s + r\\,\\mathrm{diag}(C)` (as :class:`fem_models.elasticity.AMGSolver`; sparse
+LU on the coarsest level) and whose fine level smooths with the step's operator itself
+(:class:`_SurrogateVCycle`), which removes the surrogate's mismatch with the consistent capacity
+and the Galerkin conduction matrix.
 
 Energy audit (at every step). Testing the step equation with :math:`v\\equiv1` removes the
 conduction term (:math:`\\mathbf 1^TK_{vol} = 0`), so each step satisfies
@@ -102,7 +106,10 @@ class StepControl:
     store_times : tuple of float
         Times at which the whole temperature field is kept (the stepper lands on them).
     solver_tol : float
-        Relative residual of the CG solves.
+        Relative residual of the CG solves of the step increments (default 1e-9). The per-step
+        energy audit's error is this residual (measured ~1e-10 at 1e-9, against the 1e-6 asked);
+        the algebraic error of an increment (~1e-9 of it, measured on the femto body) lies six
+        decades below the local error allowed per step (``tolerance`` 1e-4 of the largest rise).
     max_steps : int
     """
 
@@ -113,7 +120,7 @@ class StepControl:
     adaptive: bool = True
     max_growth: float = 2.0
     store_times: tuple = ()
-    solver_tol: float = 1e-11
+    solver_tol: float = 1e-9
     max_steps: int = 200000
 
     def __post_init__(self) -> None:
@@ -226,12 +233,67 @@ class TransientResult:
                 "abs_updates": len(self.updates), "wall_s": self.wall_s}
 
 
+class _SurrogateVCycle:
+    """Symmetric V(1,1)-cycle for :math:`A = \\gamma(K + rC)` whose fine level is ``A`` itself and
+    whose coarse levels are the Ruge–Stüben hierarchy of the bin's surrogate
+    :math:`K_s + r_{bin}\\,\\mathrm{diag}(C)` (see :class:`_Solvers`).
+
+    Smoothing with the operator itself (one forward Gauss–Seidel sweep before the coarse
+    correction, one backward after: the cycle is symmetric, so it preconditions CG) removes the
+    mismatch between the surrogate and the Galerkin matrices at the fine level, the consistent
+    capacity's above all (:math:`\\mathrm{diag}(C)^{-1}C` has eigenvalues down to 1/27 on Q1
+    hexahedra): half the CG iterations of the surrogate's own cycle at half its cost per step.
+    The coarse levels see the surrogate's spectrum, spectrally equivalent within the bin's
+    factor; the coarsest is solved by sparse LU.
+    """
+
+    def __init__(self, surrogate: sp.csr_matrix) -> None:
+        import pyamg
+        import scipy.sparse.linalg as spla
+
+        ml = pyamg.ruge_stuben_solver(surrogate, max_coarse=400, coarse_solver="splu")
+        #: per level above the coarsest: (its operator, None at the fine level; P; R)
+        self.levels = [(None if i == 0 else lv.A.tocsr(), lv.P.tocsr(), lv.R.tocsr())
+                       for i, lv in enumerate(ml.levels[:-1])]
+        self.coarse = spla.splu(ml.levels[-1].A.tocsc()).solve
+
+    @staticmethod
+    def _sweep(A: sp.csr_matrix, x: np.ndarray, b: np.ndarray, forward: bool) -> None:
+        """One Gauss–Seidel sweep in place (the kernel itself: the wrapper's checks cost 5 %)."""
+        from pyamg import amg_core
+
+        n = A.shape[0]
+        start, stop, step = (0, n, 1) if forward else (n - 1, -1, -1)
+        amg_core.gauss_seidel(A.indptr, A.indices, A.data, x, b, start, stop, step)
+
+    def _cycle(self, lvl: int, A: sp.csr_matrix, b: np.ndarray, scale: float) -> np.ndarray:
+        if lvl == len(self.levels):
+            return self.coarse(b)
+        _, P, R = self.levels[lvl]
+        x = np.zeros_like(b)
+        self._sweep(A, x, b, True)
+        # the coarse levels approximate A/γ: their correction solves (γ A_c) e = R r
+        rc = (R @ (b - A @ x)) / scale
+        A_next = self.levels[lvl + 1][0] if lvl + 1 < len(self.levels) else None
+        x += P @ self._cycle(lvl + 1, A_next, rc, 1.0)
+        self._sweep(A, x, b, False)
+        return x
+
+    def apply(self, A: sp.csr_matrix, gamma: float, b: np.ndarray) -> np.ndarray:
+        """One cycle from x = 0 for A x = b, A = γ(K + rC) in CSR."""
+        return self._cycle(0, A, np.ascontiguousarray(b, dtype=float), gamma)
+
+
 class _Solvers:
-    """AMG-PCG for α C + γ K, one Ruge–Stüben hierarchy per bin of α/γ (see module docstring)."""
+    """PCG for α C + γ K, one preconditioner per bin of α/γ (see module docstring): the sparse
+    LU of the bin's operator for small bodies, else the Ruge–Stüben hierarchy of its surrogate
+    under a fine-level smoother with the operator itself (:class:`_SurrogateVCycle`)."""
 
     BIN = np.log(2.0)
     #: Largest system preconditioned by a sparse LU instead of AMG.
     DIRECT_MAX = 20000
+    #: Earlier solutions whose span gives the AMG path's initial guess (:meth:`_start`).
+    RECYCLE = 8
 
     def __init__(self, system: HeatSystem, tol: float) -> None:
         self.tol = float(tol)
@@ -245,13 +307,13 @@ class _Solvers:
         self.sys = system
         if not keep_preconditioners:
             self._prec: dict[Any, Any] = {}
+            self._recycled: list[np.ndarray] = []   # directions only: still good after an update
         self._A: tuple | None = None
 
     def _bin(self, ratio: float):
         return "steady" if ratio == 0 else int(np.round(np.log(ratio) / self.BIN))
 
-    def _preconditioner(self, ratio: float):
-        import pyamg
+    def _preconditioner(self, ratio: float, A: sp.csr_matrix, gamma: float):
         import scipy.sparse.linalg as spla
 
         key = self._bin(ratio)
@@ -259,22 +321,40 @@ class _Solvers:
             r = 0.0 if key == "steady" else float(np.exp(key * self.BIN))
             n = self.sys.K.shape[0]
             if n <= self.DIRECT_MAX:  # small bodies: the bin operator's sparse LU (CG then takes a few steps)
-                A = (self.sys.K + r * self.sys.C).tocsr()
+                Ab = (self.sys.K + r * self.sys.C).tocsr()
                 o = self.sys.order
                 if o is None:
-                    apply = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A").solve
+                    lu = spla.splu(Ab.tocsc(), permc_spec="MMD_AT_PLUS_A").solve
                 else:  # nested dissection of the tensor grid: 2-3x less fill than the default orders
-                    lu = spla.splu(A[o][:, o].tocsc(), permc_spec="NATURAL", options={"SymmetricMode": True})
+                    lu_o = spla.splu(Ab[o][:, o].tocsc(), permc_spec="NATURAL", options={"SymmetricMode": True})
                     inv = np.empty_like(o)
                     inv[o] = np.arange(o.size)
-                    apply = (lambda lu_, o_, inv_: lambda b: lu_.solve(b[o_])[inv_])(lu, o, inv)
+                    lu = (lambda lu_, o_, inv_: lambda b: lu_.solve(b[o_])[inv_])(lu_o, o, inv)
+                self._prec[key] = ("lu", lu)
             else:
                 P = (self.sys.K_surrogate + sp.diags(r * self.sys.C_diag)).tocsr()
-                # sparse LU on the coarsest level (the default dense pseudo-inverse costs seconds there)
-                apply = pyamg.ruge_stuben_solver(P, max_coarse=400, coarse_solver="splu").aspreconditioner(cycle="V")
-            self._prec[key] = spla.LinearOperator((n, n), matvec=apply, dtype=float)
+                self._prec[key] = ("amg", _SurrogateVCycle(P))
             self.setups += 1
-        return self._prec[key]
+        kind, prec = self._prec[key]
+        n = A.shape[0]
+        if kind == "lu":
+            return spla.LinearOperator((n, n), matvec=prec, dtype=float)
+        return spla.LinearOperator((n, n), matvec=lambda b: prec.apply(A, gamma, b), dtype=float)
+
+    def _start(self, A: sp.csr_matrix, b: np.ndarray, x0: np.ndarray | None) -> np.ndarray | None:
+        """Initial guess: the Galerkin projection of the solution onto the span V of ``x0`` and the
+        last :attr:`RECYCLE` solutions, :math:`x = Q(Q^TAQ)^{-1}Q^Tb` with Q an orthonormal basis of
+        V — the best guess in V in the energy norm, so never worse than ``x0`` (the predictor's,
+        itself a combination of the last increments). The increments of successive steps vary
+        smoothly, so V holds most of the next one: on the femto body the start's residual falls
+        from ~1e-2 to ~1e-6 and CG takes 2-3x fewer iterations, for one product A Q per solve."""
+        V = [*self._recycled, *([] if x0 is None else [x0])]
+        if not self._recycled:
+            return x0
+        Q, R = np.linalg.qr(np.array(V).T)
+        Q = Q[:, np.abs(np.diag(R)) > 1e-12 * np.abs(np.diag(R)).max()]   # independent directions
+        y = np.linalg.solve(Q.T @ (A @ Q), Q.T @ b)
+        return Q @ y
 
     def solve(self, alpha: float, gamma: float, b: np.ndarray, x0: np.ndarray | None) -> np.ndarray:
         """Solve (α C + γ K) x = b."""
@@ -287,7 +367,10 @@ class _Solvers:
         nb = float(np.linalg.norm(b))
         if nb == 0.0:
             return np.zeros_like(b)
-        M = self._preconditioner(alpha / gamma)
+        M = self._preconditioner(alpha / gamma, A, gamma)
+        amg = A.shape[0] > self.DIRECT_MAX   # the LU-preconditioned CG needs no better start
+        if amg:
+            x0 = self._start(A, b, x0)
         count = [0]
 
         def cb(_):
@@ -299,6 +382,8 @@ class _Solvers:
         if not np.isfinite(rel) or (info != 0 and rel > 10 * self.tol):
             raise ConvergenceError("transient conduction CG", [rel],
                                    f"relative residual {rel:.3e} > tolerance {self.tol:.1e}")
+        if amg:
+            self._recycled = [*self._recycled, x][-self.RECYCLE:]
         return x
 
 

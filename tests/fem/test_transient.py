@@ -233,3 +233,36 @@ def test_quasi_static_load_update_keeps_the_balance(scheme):
     energy_ok(res)
     th = tr.steady(2e-3)   # tr.system is now the updated load's
     assert np.abs(res.final - th).max() < 1e-6 * np.abs(th).max()
+
+
+@pytest.mark.parametrize("scheme", ["bdf2", "crank-nicolson"])
+def test_amg_preconditioned_path_matches_the_direct_one(scheme, monkeypatch):
+    """Large bodies are preconditioned by the surrogate's AMG hierarchy under a fine-level
+    smoother with the operator itself (fem_models.transient._SurrogateVCycle): forced here on a
+    small body with the consistent capacity, it gives the LU path's history (same steps), the
+    energy audit at every step and the steady limit, at a few CG iterations per step
+    (BDF2 starts with backward Euler; Crank–Nicolson checks the γ = 1/2 scaling)."""
+    import scipy.sparse as sp
+
+    from fem_models import transient
+
+    body = slab_body(60e-6, lat=15e-6, hz=3e-6, h_back=500.0, h_sides=500.0)
+    assert body.cond.n > 600   # a two-level hierarchy at least (coarsest <= 400 nodes), not just an LU
+    tr = BodyTransient(body, AbsLoad(htc=2e5))
+    control = StepControl(t_end=0.1, dt_initial=1e-8, tolerance=1e-3, solver_tol=1e-10)
+    direct = tr.run(PowerStep(0.0, 2e-3), control, scheme)
+    monkeypatch.setattr(transient._Solvers, "DIRECT_MAX", 0)
+    amg = tr.run(PowerStep(0.0, 2e-3), control, scheme)
+    energy_ok(amg)
+    assert amg.steps == direct.steps and np.allclose(amg.time, direct.time, rtol=1e-6, atol=0)
+    th = tr.steady(2e-3)
+    assert np.abs(amg.final - th).max() < 1e-6 * np.abs(th).max()
+    assert np.abs(amg.final - direct.final).max() < 1e-9 * np.abs(th).max()
+    assert amg.cg_iterations < 10 * (amg.steps + amg.rejected), amg.summary()
+    # the cycle on γ(K + rC) is γ⁻¹ times the cycle on K + rC (the coarse levels are scaled)
+    s, r = tr.system, 1e6
+    cycle = transient._SurrogateVCycle((s.K_surrogate + r * sp.diags(s.C_diag)).tocsr())
+    A = (s.K + r * s.C).tocsr()
+    b = np.random.default_rng(0).standard_normal(A.shape[0])
+    assert len(cycle.levels) >= 1   # a coarse correction
+    assert np.allclose(cycle.apply((0.5 * A).tocsr(), 0.5, b), 2.0 * cycle.apply(A, 1.0, b), rtol=1e-12, atol=0)
