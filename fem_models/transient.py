@@ -242,7 +242,8 @@ class _SurrogateVCycle:
     correction, one backward after: the cycle is symmetric, so it preconditions CG) removes the
     mismatch between the surrogate and the Galerkin matrices at the fine level, the consistent
     capacity's above all (:math:`\\mathrm{diag}(C)^{-1}C` has eigenvalues down to 1/27 on Q1
-    hexahedra): half the CG iterations of the surrogate's own cycle at half its cost per step.
+    hexahedra). Measured on the femto body (55k nodes): 0.56x the CG iterations of the
+    surrogate's own pyamg cycle and 0.48x its time per solve.
     The coarse levels see the surrogate's spectrum, spectrally equivalent within the bin's
     factor; the coarsest is solved by sparse LU.
     """
@@ -259,7 +260,7 @@ class _SurrogateVCycle:
 
     @staticmethod
     def _sweep(A: sp.csr_matrix, x: np.ndarray, b: np.ndarray, forward: bool) -> None:
-        """One Gauss–Seidel sweep in place (the kernel itself: the wrapper's checks cost 5 %)."""
+        """One Gauss–Seidel sweep in place (the kernel itself: the wrapper's checks cost a few %)."""
         from pyamg import amg_core
 
         n = A.shape[0]
@@ -348,9 +349,9 @@ class _Solvers:
         itself a combination of the last increments). The increments of successive steps vary
         smoothly, so V holds most of the next one: on the femto body the start's residual falls
         from ~1e-2 to ~1e-6 and CG takes 2-3x fewer iterations, for one product A Q per solve."""
-        V = [*self._recycled, *([] if x0 is None else [x0])]
         if not self._recycled:
             return x0
+        V = [*self._recycled, *([] if x0 is None else [x0])]
         Q, R = np.linalg.qr(np.array(V).T)
         Q = Q[:, np.abs(np.diag(R)) > 1e-12 * np.abs(np.diag(R)).max()]   # independent directions
         y = np.linalg.solve(Q.T @ (A @ Q), Q.T @ b)
