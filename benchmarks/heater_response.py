@@ -13,7 +13,7 @@ Usage::
                                          [--scheme bdf2] [--tolerance 1e-4] [--t-end-ms 10]
                                          [--capacity consistent|lumped] [--solver-tol 1e-9]
 
-``--resolution 1.1`` gives 150k elastic DOFs (``SliderBody.dofs``; 50k temperature DOFs).
+``--resolution 1.1`` gives 165.6k elastic DOFs (``SliderBody.dofs``; 55.2k temperature DOFs).
 Timings depend on the machine load (the development machine is shared).
 """
 from __future__ import annotations
