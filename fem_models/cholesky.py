@@ -33,6 +33,7 @@ Policy (:class:`OperatorSolver`, ``method``):
 """
 from __future__ import annotations
 
+import copy
 import logging
 import time
 
@@ -262,6 +263,22 @@ class OperatorSolver:
                                   maxiter=self.maxiter, constrained=True)
             self.timings["amg_setup_s"] = time.perf_counter() - t
         return self._amg
+
+    def set_tolerance(self, tol: float) -> None:
+        """Relative residual tolerance of the solves from now on."""
+        self.tol = float(tol)
+        if self._amg is not None:
+            self._amg.tol = self.tol
+
+    def borrow_amg(self, other: "OperatorSolver") -> None:
+        """Precondition the AMG-PCG solves of this operator with the hierarchy of ``other`` (a
+        nearby operator with the same constrained DOFs: the conduction matrix of an earlier ABS
+        load, whose Robin term differs a little), instead of building one: the hierarchy's
+        setup is skipped and CG on the exact operator keeps the tolerance."""
+        amg = copy.copy(other.amg())
+        amg.Am, amg.tol = self.Am, self.tol
+        self._amg = amg
+        self.timings["amg_setup_s"] = 0.0
 
     def refresh(self, A: sp.spmatrix, P: sp.spmatrix | None = None) -> None:
         """Replace the operator (same constrained DOFs) by a nearby one, e.g. the conduction matrix

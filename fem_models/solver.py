@@ -9,7 +9,9 @@ what changes:
   use) or, once the body is re-solved (a coupled loop), a sparse Cholesky factorization of ``A``
   (:mod:`fem_models.cholesky`, policy ``elastic_solver``);
 * once per ABS load (film coefficient / sink temperature / surface source on the ABSGrid): the
-  ABS facet terms, the conduction matrix's AMG hierarchy or Cholesky factor (``thermal_solver``)
+  ABS facet terms, the conduction matrix's AMG hierarchy or Cholesky factor (``thermal_solver``;
+  in a coupled loop the hierarchy of an earlier ABS load preconditions CG on the new matrix, and
+  is rebuilt only when that CG needs :data:`THERMAL_AMG_STALE` times its own iterations)
   and two temperature solves, for the
   rise :math:`\\theta = T - T_a` from the sinks/sources (``θ_0``) and from a unit heater power
   (``θ_1``), and the two matching elastic solves ``u_0``, ``u_1`` (two triangular solves each
@@ -50,6 +52,9 @@ log = logging.getLogger(__name__)
 DEFAULT_WINDOW = (0.75, 1.0, 0.33, 0.67)
 #: Heat-balance error above which a warning is logged.
 BALANCE_WARN = 5e-3
+#: A borrowed conduction AMG hierarchy is rebuilt once its CG needs more than this many times the
+#: iterations (plus 2) that it took on its own ABS load.
+THERMAL_AMG_STALE = 1.5
 ZERO_C = 273.15
 
 
@@ -186,6 +191,8 @@ class _AbsState:
     u1: np.ndarray | None = None
     #: (θ, u) at single powers, solved without the split (coupled loop on AMG-PCG)
     at_power: dict = field(default_factory=dict)
+    #: the conduction AMG-PCG runs on the hierarchy of an earlier ABS load
+    borrowed_amg: bool = False
 
     @property
     def split(self) -> bool:
@@ -214,6 +221,13 @@ class SliderBody:
         Relative residual tolerance of the conduction PCG solves (sets the heat-balance error).
     elastic_tol : float, optional
         Relative residual tolerance of the elastic PCG solves (default ``max(tol, 1e-9)``).
+    loop_tol, loop_elastic_tol : float
+        The same tolerances once a coupled loop announces itself (:meth:`expect_resolves`); never
+        tighter than ``tol`` / ``elastic_tol``. Each solve starts from the Galerkin projection on
+        the earlier solutions, so the looser tolerance removes most of a re-solve's iterations;
+        the femto-tfc body at 1e-8 / 1e-6 instead of 1e-10 / 1e-9 moves the displacement by
+        4e-6 of its maximum (2e-5 nm of protrusion, far below a coupling tolerance of 0.01 nm
+        FH) and keeps the heat-balance error below 1e-10 (benchmarks/fem_body.py, docs/fem.md).
     heater : HeaterSpec, optional
         Electric stage of the heater (:mod:`fem_models.heater`): source ``uniform`` (P/V, the
         default) or ``joule`` (σ|∇φ|²), resistance or resistivity, TCR, lead contact.
@@ -238,7 +252,8 @@ class SliderBody:
                  free_points=None, window: tuple = DEFAULT_WINDOW, cache: bool = True,
                  cache_dir=None, tol: float = 1e-10, elastic_tol: float | None = None,
                  heater: HeaterSpec | None = None, elastic_solver: str = "auto",
-                 thermal_solver: str = "auto") -> None:
+                 thermal_solver: str = "auto", loop_tol: float = 1e-8,
+                 loop_elastic_tol: float = 1e-6) -> None:
         problems = []
         for name, v in (("ambient_temperature", ambient_temperature),
                         ("reference_temperature", reference_temperature)):
@@ -255,6 +270,9 @@ class SliderBody:
         self._thermal: OperatorSolver | None = None  # kept across ABS loads when factorized
         self._nd_order: np.ndarray | None = None
         self._theta_history: list[np.ndarray] = []  # recycling basis of the conduction solves
+        #: (solver whose AMG hierarchy the coupled loop's conduction solves borrow, the most CG
+        #: iterations a solve on it took while it was fresh)
+        self._thermal_amg: tuple[OperatorSolver, int | None] | None = None
         t0 = time.perf_counter()
         self.body = body
         self.ambient_temperature = float(ambient_temperature)
@@ -262,6 +280,9 @@ class SliderBody:
         self.window = tuple(float(w) for w in window)
         self.tol = float(tol)
         self.elastic_tol = float(elastic_tol) if elastic_tol is not None else max(self.tol, 1e-9)
+        self.loop_tol = max(float(loop_tol), self.tol)
+        self.loop_elastic_tol = max(float(loop_elastic_tol), self.elastic_tol)
+        self._coupled = False  # a coupled loop announced itself: solves at the loop tolerances
         self.timings: dict[str, float] = {}
         self.bm = build_mesh(body, cache=cache, cache_dir=cache_dir)
         self.timings["mesh_s"] = time.perf_counter() - t0
@@ -336,7 +357,7 @@ class SliderBody:
         t = time.perf_counter()
         fixed = constrained_dofs(constraint, self.bm, free_points)
         self._elastic_solver = OperatorSolver(self.elast.A, fixed, P=self.elast.A_lumped, ncomp=3,
-                                              tol=self.elastic_tol, order=self._node_order,
+                                              tol=self._elastic_tolerance, order=self._node_order,
                                               method=self.elastic_solver, name="elastic operator")
         if self._resolving:
             self._elastic_solver.expect_resolves()
@@ -359,12 +380,25 @@ class SliderBody:
             self._nd_order = tensor_nested_dissection(self.bm.node_id)
         return self._nd_order
 
-    def expect_resolves(self) -> None:
-        """Announce that the body will be solved for many ABS loads (a coupled loop): with the
-        ``auto`` solvers the elastic operator is factorized at the next solve, and every
-        conduction matrix too, instead of after the first ABS load."""
+    def expect_resolves(self, coupled: bool = True) -> None:
+        """Announce that the body will be solved for many ABS loads: with the ``auto`` solvers
+        the elastic operator is factorized at the next solve, and every conduction matrix too,
+        instead of after the first ABS load. ``coupled`` (a coupled loop's iterations, converged
+        by the loop's own tolerances): the solves from now on run at ``loop_tol`` and
+        ``loop_elastic_tol``."""
         self._resolving = True
+        if coupled:
+            self._coupled = True
+            self._elastic_solver.set_tolerance(self._elastic_tolerance)
         self._elastic_solver.expect_resolves()
+
+    @property
+    def _thermal_tolerance(self) -> float:
+        return self.loop_tol if self._coupled else self.tol
+
+    @property
+    def _elastic_tolerance(self) -> float:
+        return self.loop_elastic_tol if self._coupled else self.elastic_tol
 
     @property
     def dofs(self) -> int:
@@ -417,25 +451,33 @@ class SliderBody:
             raise ConfigError([Problem("abs_load.htc", "no heat path to a sink: the ABS, back and "
                                        "side coefficients are all zero (no steady state)", 0.0)])
         if self._had_state:
-            self.expect_resolves()  # a second ABS load: the body is being re-solved
+            self.expect_resolves(coupled=False)  # a second ABS load: the body is being re-solved
         self._had_state = True
         t = time.perf_counter()
         direct = self.thermal_solver == "direct" or (self.thermal_solver == "auto" and self._resolving)
         P_lumped = (self.K_fixed_lumped + M_abs).tocsr()
         therm = self._thermal if direct else None
         if therm is None:
-            therm = OperatorSolver(K, np.zeros(0, dtype=int), P=P_lumped, ncomp=1, tol=self.tol,
+            therm = OperatorSolver(K, np.zeros(0, dtype=int), P=P_lumped, ncomp=1, tol=self._thermal_tolerance,
                                    order=self._node_order, method="direct" if direct else "amg",
                                    name="conduction operator")
         else:  # the factor of an earlier ABS load preconditions CG on this one (refactorized when poor)
             therm.refresh(K, P_lumped)
+            therm.set_tolerance(self._thermal_tolerance)
+        borrowed = False
         if therm.factorize():
             self._thermal = therm
             tm["thermal_refresh_s" if therm.stale else "thermal_factor_s"] = time.perf_counter() - t
+        elif self._resolving and self._thermal_amg is not None:
+            # a coupled loop: the hierarchy of an earlier ABS load preconditions this one
+            therm.borrow_amg(self._thermal_amg[0])
+            borrowed = True
+            tm["thermal_amg_reuse_s"] = time.perf_counter() - t
         else:
             therm.amg()
+            self._thermal_amg = (therm, None)
             tm["thermal_amg_setup_s"] = time.perf_counter() - t
-        st = _AbsState(key, M_abs, f_r, f_s, therm, {}, tm)
+        st = _AbsState(key, M_abs, f_r, f_s, therm, {}, tm, borrowed_amg=borrowed)
         self._state = st
         return st
 
@@ -455,6 +497,12 @@ class SliderBody:
                 out.append(therm.solve(r, self._galerkin_guess(therm.Am, r, basis + out)))
                 its = max(its, therm.iterations)
         self._theta_history = (basis + out)[-4:]  # recycling basis for the next ABS field
+        if self._thermal_amg is not None and not therm.factorized:
+            owner, fresh = self._thermal_amg
+            if not st.borrowed_amg:
+                self._thermal_amg = (owner, max(its, fresh or 0))
+            elif its > THERMAL_AMG_STALE * (fresh or its) + 2:
+                self._thermal_amg = None  # the ABS field has moved on: a new hierarchy next time
         return out, its
 
     def _elastic_solve(self, thetas: list[np.ndarray], uniform: list[float]) -> tuple[list[np.ndarray], int]:

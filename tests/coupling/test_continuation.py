@@ -21,7 +21,7 @@ class _Model:
     def __init__(self, reach=0.008, end=0.05, stall=None):
         self.reach, self.end, self.stall, self.calls = reach, end, stall, []
 
-    def equilibrium(self, power, warm=None, heat_options=None):
+    def equilibrium(self, power, warm=None, heat_options=None, predict_from=None):
         start = 0.0 if warm is None else warm.power
         self.calls.append((power, start))
         if power > self.end:
@@ -63,7 +63,7 @@ def test_crash_after_halving_is_recorded_and_never_solved_again():
 
 def test_non_convergence_halves_too():
     class Stalling(_Model):
-        def equilibrium(self, power, warm=None, heat_options=None):
+        def equilibrium(self, power, warm=None, heat_options=None, predict_from=None):
             if warm is not None and power - warm.power > 0.01:
                 self.calls.append((power, warm.power))
                 raise ConvergenceError("TFC coupling", [1.0, 0.5], "stalled")

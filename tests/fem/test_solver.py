@@ -70,7 +70,10 @@ def test_resolve_reuses_operators(femto):
     st = femto._state
     b = femto.solve(0.06, AbsLoad(htc=1e5))
     assert femto._state is st  # same ABS field: nothing recomputed
-    assert b.wall_s < 0.5 * (sum(st.timings.values()) + 1e-9) or b.wall_s < 0.05
+    assert st.split  # the second power computed the linear split: a third one solves nothing
+    timed = dict(st.timings)
+    femto.solve(0.09, AbsLoad(htc=1e5))
+    assert femto._state is st and st.timings == timed
     c = femto.solve(0.03, varying_load(grid))
     assert femto._state is not st and c.summary()["peak_temperature_rise_K"] < a.summary()["peak_temperature_rise_K"]
 

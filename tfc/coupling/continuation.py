@@ -123,8 +123,15 @@ class PowerPath:
         return [self.points[P] for P in sorted(self.points)]
 
     def _equilibrium(self, power: float, warm):
+        """The equilibrium at ``power`` from ``warm``, with the converged point next nearest to
+        ``power`` as the second point of the loop's linear start predictor
+        (:meth:`~tfc.coupling.loop.CoupledTFC.equilibrium`)."""
         self.solves += 1
-        return self.model.equilibrium(power, warm, heat_options=self.heat_options)
+        if warm is None:
+            return self.model.equilibrium(power, None, heat_options=self.heat_options)
+        others = [q for q in self.points if q != warm.power]
+        second = self.points[min(others, key=lambda q: (abs(q - power), q))] if others else None
+        return self.model.equilibrium(power, warm, heat_options=self.heat_options, predict_from=second)
 
     def solve(self, power: float):
         """Converged :class:`~tfc.coupling.loop.TFCPoint` at ``power`` (W), by continuation.

@@ -190,11 +190,15 @@ class CoupledTFC:
 
     @blas_limited
     def equilibrium(self, power: float, warm: TFCPoint | None = None, heat_options=None,
-                    extra_source: np.ndarray | None = None) -> TFCPoint:
+                    extra_source: np.ndarray | None = None, predict_from: TFCPoint | None = None) -> TFCPoint:
         """Converged coupled equilibrium at heater ``power`` (W), warm-started from ``warm``.
 
         ``extra_source`` (W/m² on the grid, into the slider) adds to the ABS surface source of
         the heat-transfer model, e.g. the frictional heat of contact (tfc dynamic-touchdown).
+        ``predict_from``, a second converged point (another power, same heat model), turns the
+        warm start into a linear predictor in power (:func:`_predicted_start`). A warm start
+        also carries the last Aitken factor applied there: the loop's contraction changes little
+        between nearby powers, so the first relaxed step is then close to the optimal one.
 
         Raises :class:`~tfc.errors.ConvergenceError` (with the iteration history) when the
         loop does not converge in ``[coupling] max_iterations``.
@@ -203,9 +207,16 @@ class CoupledTFC:
         opts = heat_options or self.heat_options
         wall = {"airbearing": 0.0, "heat": 0.0, "fe": 0.0}
         state: dict[str, Any] = {"att": self._start[0] or self.problem.initial, "p": self._start[1]}
+        a0 = warm.protrusion.copy() if warm is not None else np.zeros(self.grid.shape)
+        omega0 = c.relaxation_factor
         if warm is not None:
             s = warm.static
             state.update(att=Attitude(s.fh, s.pitch, s.roll), p=s.pressure)
+            if predict_from is not None:
+                state["att"], a0 = _predicted_start(power, warm, predict_from)
+            hist = getattr(warm, "history", None) or []
+            if c.relaxation == "aitken" and len(hist) >= 2:  # the last factor applied there
+                omega0 = float(hist[-2].get("omega", omega0))
         use_raw = c.protrusion == "raw"
         balance: list[float] = []  # energy audit of every FE solve of this equilibrium
 
@@ -232,11 +243,10 @@ class CoupledTFC:
                     "heat_balance_error": float(sol.heat["balance_error"])}
             return (prot.raw if use_raw else prot.relative), info
 
-        a0 = warm.protrusion.copy() if warm is not None else np.zeros(self.grid.shape)
         fp = solve_fixed_point(
             g, a0, tolerances={"fh_nm": c.fh_tolerance * 1e9, "pitch_urad": c.pitch_tolerance * 1e6},
             quantities=lambda x, gx, info: {"fh_nm": info["fh_nm"], "pitch_urad": info["pitch_urad"]},
-            relaxation=c.relaxation, omega0=c.relaxation_factor, omega_max=1.0, max_iter=c.max_iterations,
+            relaxation=c.relaxation, omega0=omega0, omega_max=1.0, max_iter=c.max_iterations,
             what=f"TFC coupling at {power * 1e3:g} mW", logger=log)  # raises ConvergenceError
         res, sol, prot = state["res"], state["sol"], state["prot"]
         T_abs = self.body.temperature_on(self.grid, sol)
@@ -249,3 +259,30 @@ class CoupledTFC:
                  "%d coupling iterations", power * 1e3, point.transducer_fh * 1e9, res.min_spacing * 1e9,
                  res.pitch * 1e6, fp.iterations)
         return point
+
+
+#: Largest |(P − P_1)/(P_1 − P_2)| of the linear start predictor: farther out it extrapolates
+#: the curvature of the protrusion-vs-power curve into the start, so the nearest point alone is used.
+PREDICTOR_MAX_RATIO = 1.0
+
+
+def _predicted_start(power: float, p1: TFCPoint, p2: TFCPoint) -> tuple[Attitude, np.ndarray]:
+    """Start attitude and protrusion at ``power`` on the line through two converged points.
+
+    With :math:`s = (P - P_1)/(P_1 - P_2)`, :math:`a_0 = a_1 + s\,(a_1 - a_2)` and the same for
+    (h_TEC, pitch, roll). The protrusion grows almost linearly with the heater power (the air
+    bearing's push-back and the gap's cooling bend it slowly), so the start lies a fraction of a
+    power step's change from the equilibrium instead of a whole one, and the loop needs fewer
+    iterations; the converged equilibrium is the same (the fixed point does not depend on the
+    start). ``|s|`` above :data:`PREDICTOR_MAX_RATIO` (or equal powers) falls back to ``p1``.
+    """
+    s1, s2 = p1.static, p2.static
+    att1 = Attitude(s1.fh, s1.pitch, s1.roll)
+    dP = p1.power - p2.power
+    s = (power - p1.power) / dP if dP != 0 else np.inf
+    if not abs(s) <= PREDICTOR_MAX_RATIO * (1.0 + 1e-9):  # equal steps give s = 1 ± round-off
+        return att1, p1.protrusion.copy()
+    a0 = p1.protrusion + s * (p1.protrusion - p2.protrusion)
+    att = Attitude(s1.fh + s * (s1.fh - s2.fh), s1.pitch + s * (s1.pitch - s2.pitch),
+                   s1.roll + s * (s1.roll - s2.roll))
+    return att, a0
