@@ -8,7 +8,8 @@ Prints JSON lines:
   coupling loop, a further re-solve with a new ABS field (``resolve_factorized_s``: the cost of a
   coupling iteration's body solve once the policy has settled) and its ratio to the first solve,
   protrusion per mW, heat-balance error, iterations (0: factorized), the solvers used, peak
-  memory (ru_maxrss);
+  memory (ru_maxrss); with ``--coupled`` every solve is a coupled loop's (the loop tolerances of
+  :class:`fem_models.SliderBody`, the first solve of one power only, as in ``tfc touchdown``);
 * ``{"case": "refinement", ...}`` (``--refine``): peak protrusion and temperature rise at mesh
   resolutions r (sizes divided by r), with the change between successive meshes.
 
@@ -17,7 +18,7 @@ Usage::
     python benchmarks/fem_body.py [--model femto-tfc] [--resolution 1.0] [--power-mW 50]
                                   [--htc 1e5] [--refine 0.5,0.71,1,1.41]
                                   [--elastic-solver auto|amg|direct] [--thermal-solver ...]
-                                  [--cholesky-backend scikit-sparse|cvxopt]
+                                  [--cholesky-backend scikit-sparse|cvxopt] [--coupled]
 
 Timings depend on the machine load (the development machine is shared; see docs/fem.md).
 """
@@ -48,11 +49,13 @@ def abs_field(grid: ABSGrid, h0: float, amp: float) -> AbsLoad:
 
 
 def timing(model: str, resolution: float, power: float, htc: float, constraint: str,
-           elastic_solver: str = "auto", thermal_solver: str = "auto") -> dict:
+           elastic_solver: str = "auto", thermal_solver: str = "auto", coupled: bool = False) -> dict:
     body = BODY_MODELS.get(model)(mesh_resolution=resolution)
     grid = ABSGrid.uniform(body.length, body.width, 201, 201)
     t0 = time.perf_counter()
     sb = SliderBody(body, constraint=constraint, elastic_solver=elastic_solver, thermal_solver=thermal_solver)
+    if coupled:  # as tfc.coupling.loop.CoupledTFC: every solve is a coupling iteration's
+        sb.expect_resolves()
     setup = time.perf_counter() - t0
     t1, c1 = time.perf_counter(), time.process_time()
     s1 = sb.solve(power, abs_field(grid, htc, 0.5))
@@ -86,7 +89,8 @@ def timing(model: str, resolution: float, power: float, htc: float, constraint: 
             "resolve_factorized_over_first_solve": settled / first,
             "first_solve_cpu_s": first_cpu, "resolve_factorized_cpu_s": settled_cpu,
             "resolve_factorized_over_first_solve_cpu": settled_cpu / first_cpu,
-            "elastic_solver": elastic_solver, "thermal_solver": thermal_solver,
+            "elastic_solver": elastic_solver, "thermal_solver": thermal_solver, "coupled": coupled,
+            "tolerances": [sb.loop_tol, sb.loop_elastic_tol] if coupled else [sb.tol, sb.elastic_tol],
             "elastic_solver_used": sb._elastic_solver.uses,
             "cholesky_backend": sb._elastic_solver._chol.backend if sb._elastic_solver.factorized else None,
             "resolve_factorized_peak_protrusion_nm": s5.summary()["peak_protrusion_nm"],
@@ -133,6 +137,9 @@ def main(argv=None) -> int:
     p.add_argument("--no-timing", action="store_true")
     p.add_argument("--elastic-solver", default="auto", choices=["auto", "amg", "direct"])
     p.add_argument("--thermal-solver", default="auto", choices=["auto", "amg", "direct"])
+    p.add_argument("--coupled", action="store_true",
+                   help="announce a coupled loop first (SliderBody.expect_resolves): the solves at the loop "
+                        "tolerances, as every coupling iteration of tfc touchdown")
     p.add_argument("--cholesky-backend", choices=list(cholesky.CHOLESKY_BACKENDS),
                    help="CHOLMOD binding (default: the first of them installed)")
     a = p.parse_args(argv)
@@ -140,7 +147,7 @@ def main(argv=None) -> int:
         cholesky.CHOLESKY_BACKENDS = (a.cholesky_backend,)
     if not a.no_timing:
         print(json.dumps(timing(a.model, a.resolution, a.power_mW * 1e-3, a.htc, a.constraint,
-                                       a.elastic_solver, a.thermal_solver)), flush=True)
+                                       a.elastic_solver, a.thermal_solver, a.coupled)), flush=True)
     if a.refine:
         refinement(a.model, [float(v) for v in a.refine.split(",")], a.power_mW * 1e-3, a.htc, a.constraint)
     return 0

@@ -87,10 +87,33 @@ class BoxAssembler:
         self._M = _ref([_M1, _M1, _M1])
 
     # -- helpers ------------------------------------------------------------------------
-    def _coo(self, loc: np.ndarray, rows: np.ndarray, cols: np.ndarray, shape) -> sp.csr_matrix:
-        r = np.broadcast_to(rows[:, :, None], loc.shape).ravel()
-        c = np.broadcast_to(cols[:, None, :], loc.shape).ravel()
-        return sp.csr_matrix((loc.ravel(), (r, c)), shape=shape)
+    def _pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """CSR pattern (indptr, indices) of the node pairs sharing an element and, for every
+        element's (a, b) local pair (a major), its position in that pattern: computed once, so
+        that each operator is summed by bincounts instead of a COO conversion of its 24×24
+        element blocks (the elastic stiffness of the 125k-DOF femto body: 22M COO entries)."""
+        if getattr(self, "_pattern", None) is None:
+            n = self.n
+            key = (np.repeat(self.conn, 8, axis=1).astype(np.int64) * n
+                   + np.tile(self.conn, (1, 8))).ravel()
+            uniq, inv = np.unique(key, return_inverse=True)
+            indptr = np.searchsorted(uniq // n, np.arange(n + 1)).astype(np.int32)
+            self._pattern = (indptr, (uniq % n).astype(np.int32), inv.ravel())
+        return self._pattern
+
+    def _blocks(self, loc: np.ndarray, block: tuple[int, int]) -> sp.csr_matrix:
+        """The matrix with node-pair blocks ``loc`` (ne, 8, 8, *block) summed over elements:
+        rows ``block[0]*node + i``, columns ``block[1]*node + j`` (interleaved components)."""
+        indptr, indices, inv = self._pairs()
+        nnz, (br, bc) = indices.size, block
+        flat = loc.reshape(inv.size, br * bc)
+        data = np.empty((nnz, br * bc))
+        for k in range(br * bc):
+            data[:, k] = np.bincount(inv, weights=flat[:, k], minlength=nnz)
+        if block == (1, 1):
+            return sp.csr_matrix((data[:, 0], indices, indptr), shape=(self.n, self.n))
+        return sp.bsr_matrix((data.reshape(nnz, br, bc), indices, indptr),
+                             shape=(br * self.n, bc * self.n)).tocsr()
 
     # -- scalar -------------------------------------------------------------------------
     def laplace(self, k: np.ndarray, lumped: bool = False) -> sp.csr_matrix:
@@ -105,12 +128,12 @@ class BoxAssembler:
         coef = np.stack([k * self.vol / self.h[d] ** 2 for d in range(3)], axis=1)  # (ne, 3)
         ref = np.stack([S[(d, d)].ravel() for d in range(3)])                       # (3, 64)
         loc = (coef @ ref).reshape(-1, 8, 8)
-        return self._coo(loc, self.conn, self.conn, (self.n, self.n))
+        return self._blocks(loc, (1, 1))
 
     def mass(self, c: np.ndarray | float = 1.0) -> sp.csr_matrix:
         """∫ c u v with per-element c."""
         loc = (np.broadcast_to(c, self.vol.shape) * self.vol)[:, None, None] * self._M[None]
-        return self._coo(loc, self.conn, self.conn, (self.n, self.n))
+        return self._blocks(loc, (1, 1))
 
     def load(self, f: np.ndarray | float) -> np.ndarray:
         """∫ f v with per-element f (each node of an element receives V f / 8)."""
@@ -126,7 +149,7 @@ class BoxAssembler:
         """
         S = self._SL if lumped else self._S
         ne = self.vol.size
-        loc = np.zeros((ne, 8, 3, 8, 3))
+        loc = np.zeros((ne, 8, 8, 3, 3))  # [element, a, b, p, q]: node-pair blocks
         trace = np.zeros((ne, 8, 8))
         for d in range(3):
             trace += ((mu * self.vol / self.h[d] ** 2)[:, None, None]) * S[(d, d)][None]
@@ -136,16 +159,14 @@ class BoxAssembler:
                 blk = s_pq * (lam[:, None, None] * S[(p, q)][None] + mu[:, None, None] * S[(q, p)][None])
                 if p == q:
                     blk = blk + trace
-                loc[:, :, p, :, q] = blk
-        dofs = (3 * self.conn[:, :, None] + np.arange(3)[None, None, :]).reshape(ne, 24)
-        return self._coo(loc.reshape(ne, 24, 24), dofs, dofs, (3 * self.n, 3 * self.n))
+                loc[:, :, :, p, q] = blk
+        return self._blocks(loc, (3, 3))
 
     def coupling(self, beta: np.ndarray) -> sp.csr_matrix:
         """C with C[(a,p), b] = ∫ β φ_b ∂_p φ_a (rows: interleaved displacement DOFs)."""
         ne = self.vol.size
-        loc = np.zeros((ne, 8, 3, 8))
+        loc = np.zeros((ne, 8, 8, 3, 1))  # [element, a, b, p]: node-pair blocks
         for p in range(3):
             # ∫ φ_b ∂_p φ_a = (V/h_p) * G_p[b, a]
-            loc[:, :, p, :] = ((beta * self.vol / self.h[p])[:, None, None]) * self._G[p].T[None]
-        rows = (3 * self.conn[:, :, None] + np.arange(3)[None, None, :]).reshape(ne, 24)
-        return self._coo(loc.reshape(ne, 24, 8), rows, self.conn, (3 * self.n, self.n))
+            loc[:, :, :, p, 0] = ((beta * self.vol / self.h[p])[:, None, None]) * self._G[p].T[None]
+        return self._blocks(loc, (3, 1))

@@ -598,9 +598,12 @@ class StaticAirBearing:
             if it == max_iterations:
                 raise ConvergenceError("static attitude", hist,
                                        f"residual {res:.3e} > tolerance {tol:.1e} (bordered Newton)")
-            lu = sol.lu = None  # one LU alive at a time (the caller refactorizes if it resumes)
-            lu = factorize(self.net.jacobian(ff), "bordered Newton", hist, self.net.order)
-            nfac += 1
+            if not (it == 0 and lu is not None and sol.info.lu_current):
+                # (the first iteration is at the pressure solve's converged P: its last factorization,
+                # at an iterate O(tolerance) away, is the Jacobian there, to round-off)
+                lu = sol.lu = None  # one LU alive at a time (the caller refactorizes if it resumes)
+                lu = factorize(self.net.jacobian(ff), "bordered Newton", hist, self.net.order)
+                nfac += 1
             C = self.net.sensitivity(ff, self.face_basis)
             u0 = lu.solve(-R)
             V = lu.solve(C)
