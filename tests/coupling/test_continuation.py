@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import pytest
 
 from tfc.coupling.continuation import PathValues, PowerPath, PowerUnreachableError
@@ -127,3 +128,26 @@ def test_scan_crossing_refines_the_crossing_interval():
     # a branch that ends above the threshold: no crossing, the last flying power is reported
     end = scan_crossing(PowerPath(_Model(reach=0.011, end=0.045), min_step=1e-4), 0.010, 0.2, s, 1e-9)
     assert end.power is None and end.ended_by == "crash" and 0.044 < end.last_flying <= 0.045
+
+
+def test_linear_start_predictor_of_the_coupled_loop():
+    """The start of a power between or beyond two converged ones lies on their line; beyond one
+    step of extrapolation (or at equal powers) it is the nearest point's state."""
+    from types import SimpleNamespace
+
+    from tfc.coupling.loop import _predicted_start
+
+    def point(P, fh, a):
+        return SimpleNamespace(power=P, protrusion=np.full((3, 3), a),
+                               static=SimpleNamespace(fh=fh, pitch=100e-6 + P * 1e-3, roll=-2e-6))
+
+    p1, p2 = point(0.03, 3e-9, 9e-9), point(0.02, 4.5e-9, 7e-9)
+    att, a0 = _predicted_start(0.04, p1, p2)          # one step beyond: extrapolated
+    assert att.h_tec == pytest.approx(1.5e-9) and np.allclose(a0, 11e-9)
+    assert att.pitch == pytest.approx(100e-6 + 0.04e-3)
+    att, a0 = _predicted_start(0.025, p1, p2)         # between: interpolated
+    assert att.h_tec == pytest.approx(3.75e-9) and np.allclose(a0, 8e-9)
+    att, a0 = _predicted_start(0.05, p1, p2)          # two steps beyond: the nearest point
+    assert att.h_tec == 3e-9 and np.allclose(a0, 9e-9)
+    att, a0 = _predicted_start(0.04, p1, point(0.03, 1e-9, 1e-9))
+    assert att.h_tec == 3e-9 and np.allclose(a0, 9e-9)

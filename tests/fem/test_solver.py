@@ -213,3 +213,24 @@ def test_config_errors():
         AbsLoad(htc=np.ones((3, 3)))
     with pytest.raises(ConfigError):
         AbsLoad(htc=-1.0)
+
+
+def test_coupled_loop_tolerances_keep_the_fields_and_borrow_the_conduction_hierarchy():
+    """A coupled loop (expect_resolves) solves at the loop tolerances from its Galerkin guesses
+    and preconditions each new conduction matrix with an earlier ABS load's AMG hierarchy; the
+    fields agree with tight solves far below any coupling tolerance."""
+    body = coarse_body("femto-tfc")
+    grid = ABSGrid.uniform(body.length, body.width, 31, 25)
+    loads = [varying_load(grid, h0) for h0 in (1.0e5, 1.03e5, 1.06e5)]
+    tight = SliderBody(body, elastic_solver="amg", thermal_solver="amg")
+    loop = SliderBody(body, elastic_solver="amg", thermal_solver="amg")
+    loop.expect_resolves()
+    assert loop._elastic_solver.tol == loop.loop_elastic_tol > tight._elastic_solver.tol
+    for k, load in enumerate(loads):
+        a, b = tight.solve(0.04, load), loop.solve(0.04, load)
+        assert loop._state.borrowed_amg == (k > 0) and ("thermal_amg_setup_s" in b.timings) == (k == 0)
+        assert np.abs(b.displacement - a.displacement).max() < 1e-4 * np.abs(a.displacement).max()
+        assert np.abs(b.temperature - a.temperature).max() < 1e-6 * (a.temperature.max() - T25)
+        assert b.heat["balance_error"] < 1e-6
+    # a tolerance tighter than the body's own is never used in the loop
+    assert SliderBody(body, tol=1e-6, loop_tol=1e-8).loop_tol == 1e-6
