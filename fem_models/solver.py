@@ -227,7 +227,7 @@ class SliderBody:
         the earlier solutions, so the looser tolerance removes most of a re-solve's iterations;
         the femto-tfc body at 1e-8 / 1e-6 instead of 1e-10 / 1e-9 moves the displacement by
         4e-6 of its maximum (2e-5 nm of protrusion, far below a coupling tolerance of 0.01 nm
-        FH) and keeps the heat-balance error below 1e-10 (benchmarks/fem_body.py, docs/fem.md).
+        FH) and keeps the heat-balance error below 1e-8 (benchmarks/fem_body.py, docs/fem.md).
     heater : HeaterSpec, optional
         Electric stage of the heater (:mod:`fem_models.heater`): source ``uniform`` (P/V, the
         default) or ``joule`` (σ|∇φ|²), resistance or resistivity, TCR, lead contact.
