@@ -269,7 +269,7 @@ PREDICTOR_MAX_RATIO = 1.0
 def _predicted_start(power: float, p1: TFCPoint, p2: TFCPoint) -> tuple[Attitude, np.ndarray]:
     """Start attitude and protrusion at ``power`` on the line through two converged points.
 
-    With :math:`s = (P - P_1)/(P_1 - P_2)`, :math:`a_0 = a_1 + s\,(a_1 - a_2)` and the same for
+    With :math:`s = (P - P_1)/(P_1 - P_2)`, :math:`a_0 = a_1 + s\\,(a_1 - a_2)` and the same for
     (h_TEC, pitch, roll). The protrusion grows almost linearly with the heater power (the air
     bearing's push-back and the gap's cooling bend it slowly), so the start lies a fraction of a
     power step's change from the equilibrium instead of a whole one, and the loop needs fewer
