@@ -609,15 +609,20 @@ class StaticAirBearing:
             if it == max_iterations:
                 raise ConvergenceError("static attitude", hist,
                                        f"residual {res:.3e} > tolerance {tol:.1e} (bordered Newton)")
-            lu = sol.lu = None  # one LU alive at a time (the caller refactorizes if it resumes)
+            # the first iteration is at the pressure solve's converged P: its last factorization, at an
+            # iterate O(tolerance) away, is the Jacobian there, to round-off
+            reuse = it == 0 and lu is not None and sol.info.lu_current
+            if not reuse:
+                lu = sol.lu = None  # one LU alive at a time (the caller refactorizes if it resumes)
             if ff.dF_dq is None and ff.dF_dh.size == 0:  # an accepted trial: its derivatives now (same values)
                 ff = self.flux_function(hf, want_dh=True)(*self.net.gather(P))
-            J = self.net.jacobian(ff)
+            J = None if reuse else self.net.jacobian(ff)
             C = self.net.sensitivity(ff, self.face_basis)
             ff = None  # face fluxes and their attitude derivatives: no longer needed (memory)
-            lu = factorize(J, "bordered Newton", hist, self.net.order, solver=self.net.linear_solver)
+            if not reuse:
+                lu = factorize(J, "bordered Newton", hist, self.net.order, solver=self.net.linear_solver)
+                nfac += 1
             del J
-            nfac += 1
             u0 = lu.solve(-R)
             V = lu.solve(C)
             _, _, dtp, dtr = susp.torques(q[1], q[2])
