@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import copy
 import logging
+import os
 import time
 
 import numpy as np
@@ -74,8 +75,25 @@ def _module_imports(backend: str) -> bool:
     return True
 
 
+#: environment variable that pins the binding ("cvxopt", "scikit-sparse") or turns the direct path
+#: off ("none"), so that runs on machines with different extras installed take the same solve path
+BACKEND_ENV = "TFC_CHOLESKY"
+
+
 def cholesky_backend() -> str | None:
-    """The first of :data:`CHOLESKY_BACKENDS` whose binding imports, or None."""
+    """The CHOLMOD binding to use, or None for AMG-PCG only.
+
+    The first of :data:`CHOLESKY_BACKENDS` whose binding imports, unless the environment variable
+    :data:`BACKEND_ENV` names one of them (used when it imports) or is ``"none"``.
+    """
+    pinned = os.environ.get(BACKEND_ENV, "").strip().lower()
+    if pinned == "none":
+        return None
+    if pinned:
+        if pinned not in CHOLESKY_BACKENDS:
+            raise ConfigError([Problem(f"environment {BACKEND_ENV}", f"must be one of {', '.join(CHOLESKY_BACKENDS)} "
+                                              "or none", pinned)])
+        return pinned if _module_imports(pinned) else None
     return next((name for name in CHOLESKY_BACKENDS if _module_imports(name)), None)
 
 

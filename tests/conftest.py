@@ -30,10 +30,17 @@ def _restore_cli_logging():
 
 
 @pytest.fixture
-def headline_reference():
+def headline_reference(monkeypatch):
     """``headline_reference(name, headline)``: the headline of a coarse run of the quick start or a shipped
-    workflow against ``tests/headline_reference.json`` (tests/headline_reference.py)."""
+    workflow against ``tests/headline_reference.json`` (tests/headline_reference.py).
+
+    The run takes the AMG path of the FE body whatever Cholesky extra is installed (``TFC_CHOLESKY=none``,
+    inherited by worker processes): the reference is of one solve path, and the direct path agrees with
+    it only to the FE solver tolerance, not to the reference's 1e-6.
+    """
     from headline_reference import check
+
+    monkeypatch.setenv("TFC_CHOLESKY", "none")
 
     return check
 

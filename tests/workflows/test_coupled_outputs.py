@@ -58,7 +58,9 @@ def touchdown_run(tmp_path_factory):
 
     out_dir = tmp_path_factory.mktemp("td")
     buf = io.StringIO()
-    with redirect_stdout(buf):
+    # the headline reference is of the AMG path (tests/conftest.py headline_reference)
+    with redirect_stdout(buf), pytest.MonkeyPatch.context() as mp:
+        mp.setenv("TFC_CHOLESKY", "none")
         assert main(["touchdown", str(Path(__file__).resolve().parents[2] / "workflows" / "touchdown_femto.toml"),
                      "--out", str(out_dir), "--json", *COARSE, "--set", "touchdown.powers_mW=[0.0, 20.0, 40.0, 60.0]",
                      "--set", "touchdown.tolerance_mW=2.0"]) == 0
