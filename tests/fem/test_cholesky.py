@@ -198,3 +198,16 @@ def test_zero_right_hand_side_column_is_zero():
     b[1:, 1] = 1.0
     x = s.solve(b)
     assert np.all(x[:, 0] == 0) and np.linalg.norm(A[1:, 1:] @ x[1:, 1] - b[1:, 1]) < 1e-11 * np.linalg.norm(b)
+
+
+def test_environment_pins_the_backend_or_turns_the_direct_path_off(monkeypatch):
+    """TFC_CHOLESKY=none gives the AMG path whatever is installed; a binding's name is used when it
+    imports; anything else is a clear error naming the variable and the choices."""
+    monkeypatch.setenv("TFC_CHOLESKY", "none")
+    assert cholesky.cholesky_backend() is None
+    for name in cholesky.CHOLESKY_BACKENDS:
+        monkeypatch.setenv("TFC_CHOLESKY", name)
+        assert cholesky.cholesky_backend() == (name if cholesky._module_imports(name) else None)
+    monkeypatch.setenv("TFC_CHOLESKY", "mumps")
+    with pytest.raises(ConfigError, match="TFC_CHOLESKY.*cvxopt, scikit-sparse or none"):
+        cholesky.cholesky_backend()
