@@ -7,6 +7,7 @@ solution's time derivative jumps there) and its largest step (a smooth waveform 
 """
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,7 +17,7 @@ from tfc.errors import ConfigError, Problem
 __all__ = ["Waveform", "PowerStep", "PulseTrain", "Sinusoid"]
 
 
-class Waveform:
+class Waveform(ABC):
     """Base class: ``power(t)`` (W, vectorized), ``breakpoints`` (s), ``max_step`` (s)."""
 
     #: Times (s) where P jumps.
@@ -24,8 +25,9 @@ class Waveform:
     #: Largest step that resolves the waveform (inf: none).
     max_step: float = float("inf")
 
-    def power(self, t):  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def power(self, t):
+        """P(t), W, at the times ``t`` (scalar or array)."""
 
     def initial_power(self) -> float:
         """P(0⁻): the power of the state before the run (a step at t = 0 starts from ``before``)."""

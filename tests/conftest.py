@@ -40,7 +40,9 @@ def headline_reference(monkeypatch):
     """
     from headline_reference import check
 
-    monkeypatch.setenv("TFC_CHOLESKY", "none")
+    from fem_models.cholesky import BACKEND_ENV
+
+    monkeypatch.setenv(BACKEND_ENV, "none")
 
     return check
 

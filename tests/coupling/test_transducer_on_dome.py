@@ -37,6 +37,17 @@ def dome_peak(pt, case, half_window=40e-6):
     return bm.x[i], bm.y[j]
 
 
+def assert_flying_ranges(point, model, power_mW):
+    """A coupled point's flying protrusion efficiency in 0.1–0.3 nm/mW and its heater's peak rise
+    in 0.5–3 K/mW (docs/fem.md, "Published ranges")."""
+    eff = float(point.protrusion.max()) * 1e9 / power_mW
+    assert 0.1 <= eff <= 0.3, eff
+    bm = point.body.body_mesh
+    heater = np.unique(bm.mesh.t[:, bm.region_id == bm.region_names.index(model.body.body.heater)])
+    rise_K_per_mW = float(point.body.temperature[heater].max() - point.body.ambient_temperature) / power_mW
+    assert 0.5 <= rise_K_per_mW <= 3.0, rise_K_per_mW
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("case_name, body_name, n", BUILTINS)
 def test_transducer_is_the_close_point_near_touchdown(case_name, body_name, n):
@@ -64,14 +75,7 @@ def test_transducer_is_the_close_point_near_touchdown(case_name, body_name, n):
     assert abs(xp - tr.x) <= max(3e-6, dx) + 1e-12 and abs(yp - tr.y) <= max(3e-6, dy) + 1e-12
 
     # flying protrusion efficiency and heater rise at touch-down in the published ranges
-    P_mW = td.power * 1e3
-    eff = float(td.protrusion.max()) * 1e9 / P_mW
-    assert 0.1 <= eff <= 0.3, eff
-    sol = td.body
-    bm = sol.body_mesh
-    heater = np.unique(bm.mesh.t[:, bm.region_id == bm.region_names.index(model.body.body.heater)])
-    rise_K_per_mW = float(sol.temperature[heater].max() - sol.ambient_temperature) / P_mW
-    assert 0.5 <= rise_K_per_mW <= 3.0, rise_K_per_mW
+    assert_flying_ranges(td, model, td.power * 1e3)
 
 
 @pytest.mark.parametrize("body_name", ["femto-tfc", "pico-tfc", "femto-mtp", "femto-tfc-detailed"])
@@ -112,13 +116,7 @@ def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power
     assert 8e-9 <= path.solve(0.0).transducer_fh <= 13e-9  # unheated
     pt = path.solve(power_mW * 1e-3)
     assert pt.transducer_fh < 2e-9  # near touch-down
-    eff = float(pt.protrusion.max()) * 1e9 / power_mW
-    assert 0.1 <= eff <= 0.3, eff
-    sol = pt.body
-    bm = sol.body_mesh
-    heater = np.unique(bm.mesh.t[:, bm.region_id == bm.region_names.index(model.body.body.heater)])
-    rise_K_per_mW = float(sol.temperature[heater].max() - sol.ambient_temperature) / power_mW
-    assert 0.5 <= rise_K_per_mW <= 3.0, rise_K_per_mW
+    assert_flying_ranges(pt, model, power_mW)
 
 
 def _fe_node_spacing_gap(body_overrides, pitch=110e-6, power_mW=50.0, htc=1e6):
