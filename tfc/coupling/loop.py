@@ -273,8 +273,8 @@ def _predicted_start(power: float, p1: TFCPoint, p2: TFCPoint) -> tuple[Attitude
     (h_TEC, pitch, roll). The protrusion grows almost linearly with the heater power (the air
     bearing's push-back and the gap's cooling bend it slowly), so the start lies a fraction of a
     power step's change from the equilibrium instead of a whole one, and the loop needs fewer
-    iterations; the converged equilibrium is the same (the fixed point does not depend on the
-    start). ``|s|`` above :data:`PREDICTOR_MAX_RATIO` (or equal powers) falls back to ``p1``.
+    iterations; the converged equilibrium is the same fixed point to the coupling tolerance (the
+    loop stops within it, so the last digits depend on the start: compare runs on one power list). ``|s|`` above :data:`PREDICTOR_MAX_RATIO` (or equal powers) falls back to ``p1``.
     """
     s1, s2 = p1.static, p2.static
     att1 = Attitude(s1.fh, s1.pitch, s1.roll)

@@ -193,8 +193,8 @@ class GridCheck:
                         mid = None
                         log.warning("grid check: no middle FE companion (%s)", str(exc).splitlines()[-1])
                     if mid is not None and body.dofs < mid.dofs < model.body.dofs:
-                            self.middles["body"] = model.companion(grid=(model.grid.nx, model.grid.ny), body=mid)
-                            self.steps["body"] = math.sqrt(factor)
+                        self.middles["body"] = model.companion(grid=(model.grid.nx, model.grid.ny), body=mid)
+                        self.steps["body"] = math.sqrt(factor)
                 else:
                     self.unavailable["body"] = "the FE mesh does not get coarser"
 
