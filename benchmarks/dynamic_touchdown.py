@@ -8,7 +8,7 @@ core). One JSON line per figure: ``name, value, unit, grid, engine, workers, pow
 CPU time — the machine is shared, so the CPU seconds and the load average go with the wall time).
 
     .venv/bin/python benchmarks/dynamic_touchdown.py [--grid 128] [--powers 10] [--sim-time-ms 0.3]
-        [--engines serial,process] [--jobs 2]
+        [--engines serial,process] [--jobs 2] [--coupling-stop correction|contraction]
 
 Reduced check (a minute or two): ``--grid 33 --powers 4 --sim-time-ms 0.02 --engines process``.
 """
@@ -44,6 +44,8 @@ def main(argv=None) -> int:
     ap.add_argument("--settle-time-ms", type=float, default=0.02)
     ap.add_argument("--engines", default="serial,process")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--coupling-stop", default=None, choices=("correction", "contraction"),
+                    help="[dynamics] coupling_stop of the runs (default: the workflow's)")
     a = ap.parse_args(argv)
 
     import tfc.workflows.builtin  # noqa: F401
@@ -53,7 +55,8 @@ def main(argv=None) -> int:
     powers = [float(x) for x in np.linspace(0.0, a.max_power_mW, a.powers)]
     grid = f"{a.grid}x{a.grid}"
     for engine in a.engines.split(","):
-        d = apply_overrides(doc, {"dynamic_touchdown.powers_mW": powers,
+        extra = {} if a.coupling_stop is None else {"dynamic_touchdown.dynamics.coupling_stop": a.coupling_stop}
+        d = apply_overrides(doc, {**extra, "dynamic_touchdown.powers_mW": powers,
                                   "dynamic_touchdown.sim_time_ms": a.sim_time_ms,
                                   "dynamic_touchdown.settle_time_ms": a.settle_time_ms,
                                   "dynamic_touchdown.engine": engine,
@@ -67,7 +70,7 @@ def main(argv=None) -> int:
             manifest = json.loads((Path(res.run_dir) / "manifest.json").read_text())
         rows = [r for r in res.headline["rows"] if r.get("status") == "ok"]
         common = {"grid": grid, "engine": engine, "workers": a.jobs if engine != "serial" else 1,
-                  "powers": a.powers, "sim_time_ms": a.sim_time_ms}
+                  "powers": a.powers, "sim_time_ms": a.sim_time_ms, "coupling_stop": a.coupling_stop}
         figures = [("dynamic_touchdown_wall", wall, "s"),
                    ("dynamic_touchdown_cpu", cpu, "s"),      # this process + its workers
                    ("load_average_1min", os.getloadavg()[0], ""),

@@ -11,7 +11,7 @@ are timed (from the static attitude: the track and the contact then drive the mo
 one-core rate on a shared machine, with load_average_1min), airbearing_s, interface_s, integration_s (the rest:
 Newmark algebra, tangents, bookkeeping), mean_iterations_per_step, reynolds_factorizations,
 contact_steps (steps with a contact force), mean_contact_force_mN, static_solver,
-case_contact_model, peak_rss_MB``.
+case_contact_model, coupling_stop, peak_rss_MB``.
 
 The case becomes solvers through :mod:`tfc.assembly` as in the workflows: the static air bearing
 (:func:`~tfc.assembly.air_bearing`) carries the case's ``[interface]`` in its balance (contact-aware
@@ -19,10 +19,12 @@ when that has contact or adhesion; femto-mtp's has none, ``static_solver`` and
 ``case_contact_model`` say which), and :func:`~tfc.assembly.coupled_slider` builds the slider.
 
     .venv/bin/python benchmarks/dynamics.py [--grids 128,256] [--steps 200] [--dt-ns 100]
+        [--coupling-stop correction|contraction]
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import resource
@@ -73,11 +75,14 @@ def main(argv=None) -> int:
     ap.add_argument("--warmup", type=int, default=20)
     ap.add_argument("--dt-ns", type=float, default=100.0)
     ap.add_argument("--target-gap-nm", type=float, default=0.5)
+    ap.add_argument("--coupling-stop", default="correction", choices=("correction", "contraction"),
+                    help="when a step's coupling iteration ends (tfc.dynamics.newmark, [dynamics] coupling_stop)")
     a = ap.parse_args(argv)
     dt = a.dt_ns * 1e-9
     for n in (int(x) for x in a.grids.split(",")):
         t0 = time.perf_counter()
         cs, res, amp, static_solver, case_contact = build(n, a.target_gap_nm * 1e-9)
+        cs.newmark = dataclasses.replace(cs.newmark, stop=a.coupling_stop)
         setup_s = time.perf_counter() - t0
         cs.run(a.warmup * dt, dt)            # first factorizations and contact compliances
         c0 = time.process_time()
@@ -95,6 +100,7 @@ def main(argv=None) -> int:
                "mean_contact_force_mN": float(np.mean(contact)) * 1e3,
                "protrusion_nm": amp * 1e9, "static_transducer_fh_nm": res.poi_fh[0] * 1e9,
                "static_solver": static_solver, "case_contact_model": case_contact,
+               "coupling_stop": a.coupling_stop,
                "setup_s": setup_s,
                "peak_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
         sys.stdout.write(json.dumps(out) + "\n")

@@ -292,7 +292,8 @@ def dynamics_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
     track, raw = build_track(setup.disk) if setup.disk["kind"] != "flat" else (None, None)
     atol = [setup.tol_z, setup.tol_angle, setup.tol_angle, setup.tol_z, setup.tol_z, setup.tol_angle][: setup.dof]
     nm = NewmarkParameters(beta=setup.beta, gamma=setup.gamma, solver="quasi-newton", rtol=1e-12, atol=atol,
-                           max_iter=setup.max_iterations, max_halvings=setup.max_halvings)
+                           max_iter=setup.max_iterations, max_halvings=setup.max_halvings,
+                           stop=setup.coupling_stop)
     model = build_interface(setup.interface, pb.interface)
     if setup.protrusion["source"] == "series":
         prot = series

@@ -152,3 +152,41 @@ def test_parameter_validation():
         NewmarkParameters(gamma=0.4)
     with pytest.raises(ConfigError):
         NewmarkIntegrator([[1.0, 0.0], [0.0, -1.0]], lambda q, v, t: 0 * q)
+
+
+def test_contraction_stop_ends_within_tolerance_with_fewer_evaluations():
+    """``stop="contraction"`` (Hairer & Wanner's rule θ/(1-θ)·e_k <= 1) ends a step one force
+    evaluation earlier than the correction test, and the iterate it keeps is still within the
+    tolerance of the fully converged step (quasi-Newton from a linear tangent on a Duffing
+    oscillator: each step contracts ~10²×, as the coupled film tangent does)."""
+    k, k3, c = 100.0, 5e4, 0.2
+
+    def f(q, v, t):
+        return -k * q - k3 * q ** 3 - c * v
+
+    def tangent(q, v, t):           # the linear part only: Broyden corrects the cubic stiffness
+        return np.array([[k + 3 * k3 * 0.04 ** 2]]), np.array([[c]])
+
+    atol = 1e-9
+    runs = {}
+    for stop, tol in (("correction", atol), ("contraction", atol), ("correction", 1e-15)):
+        integ = NewmarkIntegrator([[1.0]], f, tangent, NewmarkParameters(solver="quasi-newton", rtol=1e-14,
+                                                                         atol=tol, stop=stop))
+        steps = []
+        for q0, v0 in ((0.05, 0.0), (0.03, 1.0), (-0.04, -0.5), (0.0, 2.0)):
+            q1, v1, a1, info = integ.step(0.0, [q0], [v0], integ.initial_acceleration([q0], [v0], 0.0), 1e-2)
+            steps.append((q1[0], info.force_evaluations))
+        runs[(stop, tol)] = steps
+    ref = runs[("correction", 1e-15)]
+    for stop in ("correction", "contraction"):
+        assert all(abs(s[0] - r[0]) <= atol for s, r in zip(runs[(stop, atol)], ref)), stop
+    evals = {stop: sum(s[1] for s in runs[(stop, atol)]) for stop in ("correction", "contraction")}
+    assert evals["contraction"] < evals["correction"], evals
+
+
+def test_stop_validation():
+    with pytest.raises(ConfigError) as ei:
+        NewmarkParameters(stop="contractoin")
+    assert "newmark.stop" in str(ei.value) and "did you mean 'contraction'" in str(ei.value)
+    with pytest.raises(ConfigError):
+        NewmarkParameters(max_accepted_correction=0.5)

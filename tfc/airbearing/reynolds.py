@@ -322,9 +322,12 @@ class FluxNetwork:
         return self._order
 
     def gather(self, P: np.ndarray, P_bc: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-        PL = np.where(self.vl, P[np.maximum(self.left, 0)], P_bc)
-        PR = np.where(self.vr, P[np.maximum(self.right, 0)], P_bc)
-        return PL, PR
+        """(P_L, P_R) of every face: the unknowns, ``P_bc`` at a Dirichlet node (index −1, which
+        takes the value appended after the unknowns: one gather a side, no mask)."""
+        Pe = np.empty(self.n + 1)
+        Pe[:-1] = P
+        Pe[-1] = P_bc
+        return Pe.take(self.left), Pe.take(self.right)
 
     def residual(self, F: np.ndarray) -> np.ndarray:
         """Net outflow of each control volume, :math:`\\sum_{faces} \\pm F\\,\\ell` (m³/s)."""

@@ -227,6 +227,12 @@ class TransientAirBearing:
         self._diag_idx = self._diag_positions()
         self._lu = None
         self._lu_t = None            # start time of the step that factorized the current LU
+        # face spacings (face_spacing): the face basis, the added height's parts of the current
+        # time step, and the static solver's spacing clamp (None: none; False: the static solver
+        # has spacings of its own, which face_spacing then calls)
+        self._face_basis = None
+        self._added_cache: tuple | None = None
+        self._spacing_clamp = self._static_spacing_clamp(static)
         self.factorizations = 0
         self._lu_age, self._step_t = 0, None
         self.max_lu_age = None if max_lu_age is None else int(max_lu_age)
@@ -237,6 +243,21 @@ class TransientAirBearing:
         self._quadratic: collections.deque = collections.deque(maxlen=16)
         self._observe_above = math.sqrt(self.tol)
         self._quadratic_age = 0          # time steps since the last observation
+
+    @staticmethod
+    def _static_spacing_clamp(static: StaticAirBearing):
+        """None when ``static`` has the static solver's face/segment spacings, its clamp for the
+        contact-aware solver (:class:`~tfc.airbearing.contact_static.ContactAwareAirBearing`),
+        False for any other override."""
+        from .contact_static import ContactAwareAirBearing
+
+        kind = type(static)
+        own = (kind.face_spacing, kind.segment_spacing)
+        if own == (StaticAirBearing.face_spacing, StaticAirBearing.segment_spacing):
+            return None
+        if own == (ContactAwareAirBearing.face_spacing, ContactAwareAirBearing.segment_spacing):
+            return static._clamp
+        return False
 
     # ------------------------------------------------------------------------------------
     def _diag_positions(self) -> np.ndarray:
@@ -253,21 +274,61 @@ class TransientAirBearing:
             return 0.0
         return np.asarray(a, float)[1:-1, 1:-1].ravel()
 
+    def _added_parts(self, added_height: np.ndarray | None) -> tuple:
+        """The added height (protrusion + disk) at the control volumes, the faces and the rail-edge
+        sub-cells: ``(cv, faces, sub-cells)``, as :meth:`StaticAirBearing._added_faces` and
+        ``_added_segments`` give them. Kept for the last array passed (the same object for all the
+        coupling iterations of a time step: the disk is sampled once per step), so that each film
+        solve of the step costs only the attitude plane."""
+        cached = self._added_cache
+        if cached is not None and cached[0] is added_height:
+            return cached[1]
+        ab = self.ab
+        if added_height is None:
+            parts = (0.0, 0.0, 0.0)
+        else:
+            seg = 0.0
+            if getattr(ab, "face_model", "average") == "series":
+                seg = ab._added_segments(added_height)
+                if not np.isscalar(seg):
+                    seg = seg[:, :, ab.mixed]
+            parts = (self._interior(added_height), ab._added_faces(added_height), seg)
+        self._added_cache = (added_height, parts)
+        return parts
+
     def cv_spacing(self, attitude: Attitude, added_height: np.ndarray | None = None) -> np.ndarray:
         """Control-volume mean air spacing :math:`\\bar h_i` (m) of the interior nodes, floored."""
         q = np.array(attitude.as_tuple())
-        h = self._plane_basis @ q + self.offset_cv - self._interior(added_height)
+        h = self._plane_basis @ q + self.offset_cv - self._added_parts(added_height)[0]
         return np.maximum(h, self.h_floor)
 
     def face_spacing(self, attitude: Attitude, added_height: np.ndarray | None = None):
         """Floored face spacings in the form the static solver's face model takes: the dual-cell
         means (nf,), or for ``face_model="series"`` the pair (means, sub-cell spacings of the faces
-        with a rail edge) — so that the steady limit is exactly the static discretization."""
-        hf = np.maximum(self.ab.face_spacing(attitude, added_height), self.h_floor)
-        if getattr(self.ab, "face_model", "average") == "series":
-            hs = self.ab.segment_spacing(attitude, added_height)
-            return (hf, np.maximum(hs, self.h_floor))
-        return hf
+        with a rail edge) — so that the steady limit is exactly the static discretization.
+
+        The static solver's :meth:`~StaticAirBearing.face_spacing` and ``segment_spacing`` (with the
+        contact-aware solver's clamp), term by term the same numbers, from the face basis kept
+        here and the added height's face parts kept per time step (:meth:`_added_parts`)."""
+        ab = self.ab
+        series = getattr(ab, "face_model", "average") == "series"
+        if self._spacing_clamp is False:           # a static solver with spacings of its own
+            hf = np.maximum(ab.face_spacing(attitude, added_height), self.h_floor)
+            return (hf, np.maximum(ab.segment_spacing(attitude, added_height), self.h_floor)) if series else hf
+        q = np.array(attitude.as_tuple())
+        _, added_f, added_s = self._added_parts(added_height)
+        if self._face_basis is None:
+            self._face_basis = ab.face_basis
+        hf = self._face_basis @ q + ab.face_offset - added_f
+        if self._spacing_clamp is not None:
+            hf = self._spacing_clamp(hf)
+        hf = np.maximum(hf, self.h_floor)
+        if not series:
+            return hf
+        hs = ab.seg_basis @ q + ab.seg_offset - added_s
+        if self._spacing_clamp is not None:
+            hs = self._spacing_clamp(hs)
+        return (hf, np.maximum(hs, self.h_floor))
 
     def node_spacing(self, attitude: Attitude, added_height: np.ndarray | None = None) -> np.ndarray:
         """Geometric node spacing (m, may be ≤ 0 in contact), (nx, ny)."""
@@ -391,7 +452,7 @@ class TransientAirBearing:
             krylov = False
             r_lin = 0.0                  # max |R + J dP| / scale of the step (0: an exact LU solve)
             if carried and not fresh:
-                dP = self._krylov_step(ff, diag, R, rmax)
+                dP = self._krylov_step(ff, diag, R, rmax, target)
                 krylov = dP is not None
                 if not krylov:
                     self._factor(ff, diag, history, state.t)
@@ -454,7 +515,8 @@ class TransientAirBearing:
         raise ConvergenceError("transient Reynolds step", history,
                                f"no convergence in {self.max_newton} iterations (dt={dt:.3e} s)")
 
-    def _krylov_step(self, ff, diag: np.ndarray, R: np.ndarray, rmax: float) -> np.ndarray | None:
+    def _krylov_step(self, ff, diag: np.ndarray, R: np.ndarray, rmax: float,
+                     target: float | None = None) -> np.ndarray | None:
         """Newton step with the current Jacobian by GMRES preconditioned with the LU carried over
         from an earlier time step (None when it does not converge in two restart cycles of
         ``krylov_iterations``).
@@ -464,12 +526,15 @@ class TransientAirBearing:
         Krylov iterations (one back-substitution each, ~1/30 of a factorization) give the exact
         Newton step (:class:`~tfc.airbearing.krylov.RecycledGMRES`, lean: no per-iteration
         operator wrappers). The relative
-        tolerance is set so that the linear error stays a tenth of what the Newton tolerance allows
-        from the current residual (also in a provisional step: the observed Newton contractions
-        of :meth:`_predicted_residual` then stay clear of the linear error)."""
+        tolerance is set so that the linear error stays a tenth of what the step's ``target`` (the
+        Newton tolerance, or a provisional step's :data:`PROVISIONAL_FACTOR` × tol; default the
+        tolerance) allows from the current residual: the first film of a coupled time step, which
+        the coupling always corrects, then takes ~2 back-substitutions less. The observed Newton
+        contractions of :meth:`_predicted_residual` include the linear error GMRES left, so they
+        stay upper bounds."""
         J = self.ab.net.jacobian(ff)
         J.data[self._diag_idx] += diag
-        rtol = min(0.1, max(0.1 * self.tol / rmax, 1e-12))
+        rtol = min(0.1, max(0.1 * (self.tol if target is None else target) / rmax, 1e-12))
         dP, ok = self._krylov.solve(J, -R, self._lu.solve, rtol=rtol, max_cycles=2)
         return dP if ok else None
 

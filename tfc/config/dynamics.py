@@ -20,6 +20,7 @@ Keys (every one carries its unit; defaults in brackets)::
     max_iterations              [12]       coupling iterations per step before subdivision
     max_halvings                [6]
     tolerance_nm, tolerance_urad [1e-5, 1e-5]   per-step correction tolerance (z; angles)
+    coupling_stop               ["correction"] | "contraction"   when a step's coupling iteration ends
     initial_dz_nm, initial_dpitch_urad, initial_droll_urad [0, 0, 0]  offset from the static attitude
     initial_vz_mm_s             [0]
 
@@ -93,6 +94,10 @@ DYNAMICS = Section("dynamics", "Coupled partial-contact slider dynamics (`workfl
     F("tolerance_nm", "float", 1e-5, f"{_PER_STEP} of z.", min=0.0, min_exclusive=True, si_name="tol_z"),
     F("tolerance_urad", "float", 1e-5, f"{_PER_STEP} of the angles.", min=0.0, min_exclusive=True,
       si_name="tol_angle"),
+    F("coupling_stop", "choice", "correction",
+      "When a step's coupling iteration ends: its last correction within the tolerance, or the error that "
+      "correction leaves, estimated from the observed contraction (one coupling iteration less in about "
+      "half the steps in partial contact; tfc.dynamics.newmark).", choices=("correction", "contraction")),
     F("initial_dz_nm", "float", 0.0, "Initial offset from the static attitude: z.", si_name="dz"),
     F("initial_dpitch_urad", "float", 0.0, "... pitch.", si_name="dpitch"),
     F("initial_droll_urad", "float", 0.0, "... roll.", si_name="droll"),
@@ -207,6 +212,7 @@ class DynamicsSetup:
     protrusion: dict
     disk: dict
     resolved: dict = field(default_factory=dict)
+    coupling_stop: str = "correction"
 
 
 def parse_dynamics_table(table: Mapping[str, Any], base_dir: str | Path = ".", *,
@@ -245,7 +251,8 @@ def parse_dynamics_table(table: Mapping[str, Any], base_dir: str | Path = ".", *
     return DynamicsSetup(v.grid_nx, v.grid_ny, v.grid_kind, v.dof, dur, step, v.output_every, stats_start,
                          v.spectrum_nperseg, v.slip_model, v.reynolds_scheme, v.reynolds_tol, v.air_floor,
                          v.tangent, v.beta, v.gamma, v.max_iterations, v.max_halvings, v.tol_z, v.tol_angle,
-                         (v.dz, v.dpitch, v.droll), v.vz, springs, body, iface, prot, disk, res)
+                         (v.dz, v.dpitch, v.droll), v.vz, springs, body, iface, prot, disk, res,
+                         coupling_stop=v.coupling_stop)
 
 
 def _parse_suspension(t: Any, problems: list[Problem]) -> tuple[dict, dict]:

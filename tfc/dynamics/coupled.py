@@ -261,10 +261,19 @@ class CoupledSlider:
 
     # ------------------------------------------------------------------------------------
     def disk_height(self, t: float) -> np.ndarray | None:
+        """Disk surface height on the grid nodes at time ``t`` (m; None on a flat disk). The last
+        time's is kept: a step's coupling iterations and its output row sample the same disk."""
         if self.track is None or self.track_mode == "flat":
             return None
-        return track_height_on_grid(self.track, self.grid.x, self.grid.y, t, self.disk_speed,
-                                    self.ab.cond.skew, self.track_mode, self.xi0)
+        key = (t, id(self.track), self.track_mode, self.xi0)
+        cached = getattr(self, "_disk_cache", None)
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        zd = track_height_on_grid(self.track, self.grid.x, self.grid.y, t, self.disk_speed,
+                                  self.ab.cond.skew, self.track_mode, self.xi0)
+        zd.setflags(write=False)        # shared by the callers of this time
+        self._disk_cache = (key, zd)
+        return zd
 
     def added_height(self, t: float) -> np.ndarray | None:
         """Protrusion + disk surface (m, (nx, ny)), subtracted from the spacing."""
@@ -525,8 +534,13 @@ class CoupledSlider:
         slider has no in-plane motion)."""
         if f is None or self.interface is None:
             return np.zeros(self.grid.shape)
+        cached = getattr(self, "_heat_cache", None)
+        if cached is not None and cached[0] is f:      # the step's heat map and its output row
+            return cached[1]
         s = self.interface
-        return self.interface_model.mu_f * (f.p_elastic + f.p_asperity) * np.hypot(s.Ux, s.Uy)
+        q = self.interface_model.mu_f * (f.p_elastic + f.p_asperity) * np.hypot(s.Ux, s.Uy)
+        self._heat_cache = (f, q)
+        return q
 
     # ------------------------------------------------------------------------------------
     def _embed(self, J3: np.ndarray) -> np.ndarray:

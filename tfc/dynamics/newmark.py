@@ -40,13 +40,27 @@ Per-step nonlinear solvers (``solver``):
   attitude fixed-point iteration of spec §9.1 RECON).
 
 A step converges when the correction satisfies
-:math:`\\max_i |\\Delta q_i| / (a_{tol,i} + r_{tol}\\max(|q_{n+1,i}|, |q_{n,i}|)) \\le 1`.
+:math:`e_k = \\max_i |\\Delta q_i| / (a_{tol,i} + r_{tol}\\max(|q_{n+1,i}|, |q_{n,i}|)) \\le 1`
+(``stop="correction"``), or, with ``stop="contraction"``, when the error left *after* the
+correction is within the tolerance by the observed contraction (Hairer & Wanner, *Solving ODEs II*,
+§IV.8, the stopping rule of the simplified Newton iteration of implicit Runge–Kutta codes):
+
+.. math:: \\frac{\\theta}{1-\\theta}\\,e_k \\le 1,\\qquad \\theta = \\max\\big(e_k/e_{k-1},
+          \\theta_{recent}\\big) < 1,\\qquad e_k \\le e_{max},
+
+with :math:`\\theta_{recent}` the largest contraction observed over the last
+:data:`CONTRACTION_MEMORY` steps (so that one lucky ratio does not stop a poorly contracting
+iteration) and ``e_max`` (``max_accepted_correction``) bounding the last correction, which the force
+callback has not seen (a coupled film is then one correction behind the slider). A quasi-Newton
+iteration with a good tangent contracts ~10²–10³× per iteration, so the iterate after the second
+correction is already ~100× inside the tolerance and the confirming force evaluation is saved.
 A step that does not converge in ``max_iter`` iterations (or produces non-finite values) is retried
 as two half steps, recursively, at most ``max_halvings`` times; then
 :class:`tfc.errors.ConvergenceError` is raised with the residual history of the last attempt.
 """
 from __future__ import annotations
 
+import collections
 import logging
 from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
@@ -63,6 +77,12 @@ ForceFn = Callable[[np.ndarray, np.ndarray, float], np.ndarray]
 TangentFn = Callable[[np.ndarray, np.ndarray, float], tuple]
 
 SOLVERS = ("newton", "quasi-newton", "fixed-point")
+
+#: convergence tests of a step's iteration (see the module docstring)
+STOPS = ("correction", "contraction")
+
+#: steps whose observed contractions bound the next ones' (``stop="contraction"``)
+CONTRACTION_MEMORY = 8
 
 
 @dataclass(frozen=True)
@@ -86,6 +106,11 @@ class NewmarkParameters:
         Maximum recursion depth of step halving (the smallest step is ``h / 2**max_halvings``).
     fd_rel_step : float
         Relative perturbation of the forward-difference Jacobian (scaled by ``atol``/``|q|``).
+    stop : {"correction", "contraction"}
+        Convergence test: the last correction within the tolerance, or the error it leaves,
+        estimated from the observed contraction (module docstring).
+    max_accepted_correction : float
+        ``stop="contraction"``: largest scaled correction :math:`e_k` that may end a step.
     """
 
     beta: float = 0.25
@@ -96,6 +121,8 @@ class NewmarkParameters:
     max_iter: int = 30
     max_halvings: int = 8
     fd_rel_step: float = 1e-7
+    stop: str = "correction"
+    max_accepted_correction: float = 10.0
 
     def __post_init__(self) -> None:
         problems = []
@@ -122,6 +149,12 @@ class NewmarkParameters:
             problems.append(Problem("newmark.max_halvings", "must be >= 0", self.max_halvings))
         if not (self.fd_rel_step > 0.0):
             problems.append(Problem("newmark.fd_rel_step", "must be > 0", self.fd_rel_step))
+        if self.stop not in STOPS:
+            problems.append(Problem("newmark.stop", f"unknown convergence test {self.stop!r}"
+                                    f"{did_you_mean(self.stop, STOPS)}; allowed: {', '.join(STOPS)}", self.stop))
+        if not (self.max_accepted_correction >= 1.0):
+            problems.append(Problem("newmark.max_accepted_correction", "must be >= 1",
+                                    self.max_accepted_correction))
         if problems:
             raise ConfigError(problems)
 
@@ -205,6 +238,8 @@ class NewmarkIntegrator:
         atol = np.broadcast_to(np.asarray(self.params.atol, dtype=float), (self.n,))
         self._atol = atol.copy()
         self.force_evaluations = 0
+        # contractions e_k/e_{k-1} observed in recent steps (stop="contraction")
+        self._contractions: collections.deque = collections.deque(maxlen=CONTRACTION_MEMORY)
 
     # ---- helpers ------------------------------------------------------------------------
     def _f(self, q: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
@@ -274,7 +309,10 @@ class NewmarkIntegrator:
             history.append(err)
             if not np.isfinite(err):
                 raise _StepFailed(history, "non-finite correction")
-            if err <= 1.0:
+            done = err <= 1.0
+            if p.stop == "contraction":
+                done = self._contracted(history) or done
+            if done:
                 return q1, v1, a1, it, evals
             r_new = self.M @ a1 - self._f(q1, v1, t1)
             evals += 1
@@ -285,6 +323,17 @@ class NewmarkIntegrator:
                     jac = jac + np.outer(dr - jac @ dq, dq) / denom
             r = r_new
         raise _StepFailed(history, f"no convergence in {p.max_iter} iterations")
+
+    def _contracted(self, history: list) -> bool:
+        """``stop="contraction"``: the error after the last correction, :math:`\\theta/(1-\\theta)\\,e_k`,
+        within the tolerance (module docstring); records the observed contraction."""
+        if len(history) < 2 or not history[-2] > 0.0:
+            return False
+        e = history[-1]
+        ratio = e / history[-2]
+        theta = max([ratio, *self._contractions])
+        self._contractions.append(ratio)
+        return e <= self.params.max_accepted_correction and theta < 1.0 and theta / (1.0 - theta) * e <= 1.0
 
     def _fd_jacobian(self, q1, r, kin, t1) -> np.ndarray:
         """Forward-difference Jacobian :math:`\\partial R/\\partial q_{n+1}` (n force evaluations)."""
