@@ -83,7 +83,6 @@ def main(argv=None) -> int:
         t0 = time.perf_counter()
         cs, res, amp, static_solver, case_contact = build(n, a.target_gap_nm * 1e-9)
         cs.newmark = dataclasses.replace(cs.newmark, stop=a.coupling_stop)     # as [dynamics] coupling_stop does
-        cs.tr.provisional_krylov = a.coupling_stop == "contraction"
         setup_s = time.perf_counter() - t0
         cs.run(a.warmup * dt, dt)            # first factorizations and contact compliances
         c0 = time.process_time()

@@ -300,10 +300,7 @@ def dynamics_run(doc: Mapping[str, Any], base_dir: str | Path = "."):
     slider = CoupledSlider(ab, body, susp, pb.suspension, model, ndof=setup.dof, protrusion=prot, track=track,
                            track_mode=setup.disk.get("mode", "moving"), xi0=setup.disk.get("xi0", 0.0) or 0.0,
                            reynolds={"scheme": setup.reynolds_scheme, "tol": setup.reynolds_tol,
-                                     "h_floor": setup.air_floor,
-                                     # the rule that ends the coupling also ends its first film's GMRES
-                                     "provisional_krylov": setup.coupling_stop == "contraction"},
-                           newmark=nm, tangent=setup.tangent)
+                                     "h_floor": setup.air_floor}, newmark=nm, tangent=setup.tangent)
     slider.reference_from_static(res)
     extras["track"], extras["track_raw"] = track, raw
     return case, setup, slider, res, extras

@@ -191,12 +191,6 @@ class TransientAirBearing:
         (:meth:`_predicted_residual`). In the coupled dynamics the later coupling iterations of a
         step start ~1e-6 from the solution, where one Newton step lands ~1e-12: the flux
         evaluation that only confirmed it is saved. None: every step is confirmed.
-    provisional_krylov : bool
-        A provisional step's GMRES solves to a tenth of the provisional target
-        (:data:`PROVISIONAL_FACTOR` × tol) instead of a tenth of the tolerance: ~1.5 fewer
-        back-substitutions per coupled time step at 128² in moving contact; the film iterates then
-        differ within the provisional accuracy (the coupled trajectory by ~1e-6 relative). False
-        (default): the linear tolerance of the confirmed steps.
     h_floor : float
         Minimum air spacing (m) in contact regions.
     n_sub : int
@@ -207,7 +201,7 @@ class TransientAirBearing:
                  max_newton: int = 40, refactor_ratio: float = 0.25, h_floor: float = 0.1e-9,
                  n_sub: int = 4, max_chord: int = 2, krylov_iterations: int = 12,
                  krylov_recycle: int = 0, max_lu_age: int | None = 5,
-                 newton_estimate_safety: float | None = 10.0, provisional_krylov: bool = False):
+                 newton_estimate_safety: float | None = 10.0):
         if scheme not in SCHEMES:
             from ..errors import ConfigError, Problem
             from ..registry import did_you_mean
@@ -245,7 +239,6 @@ class TransientAirBearing:
         # the carried-LU Newton steps recycle the span of their last solutions (tfc.airbearing.krylov)
         self._krylov = RecycledGMRES(keep=int(krylov_recycle), restart=self.krylov_iterations)
         self.newton_estimate_safety = None if newton_estimate_safety is None else float(newton_estimate_safety)
-        self.provisional_krylov = bool(provisional_krylov)
         # observed quadratic contraction constants r_{k+1}/r_k² of full Newton steps (recent ones)
         self._quadratic: collections.deque = collections.deque(maxlen=16)
         self._observe_above = math.sqrt(self.tol)
@@ -459,7 +452,7 @@ class TransientAirBearing:
             krylov = False
             r_lin = 0.0                  # max |R + J dP| / scale of the step (0: an exact LU solve)
             if carried and not fresh:
-                dP = self._krylov_step(ff, diag, R, rmax, target if self.provisional_krylov else None)
+                dP = self._krylov_step(ff, diag, R, rmax)
                 krylov = dP is not None
                 if not krylov:
                     self._factor(ff, diag, history, state.t)
@@ -522,8 +515,7 @@ class TransientAirBearing:
         raise ConvergenceError("transient Reynolds step", history,
                                f"no convergence in {self.max_newton} iterations (dt={dt:.3e} s)")
 
-    def _krylov_step(self, ff, diag: np.ndarray, R: np.ndarray, rmax: float,
-                     target: float | None = None) -> np.ndarray | None:
+    def _krylov_step(self, ff, diag: np.ndarray, R: np.ndarray, rmax: float) -> np.ndarray | None:
         """Newton step with the current Jacobian by GMRES preconditioned with the LU carried over
         from an earlier time step (None when it does not converge in two restart cycles of
         ``krylov_iterations``).
@@ -533,15 +525,15 @@ class TransientAirBearing:
         Krylov iterations (one back-substitution each, ~1/30 of a factorization) give the exact
         Newton step (:class:`~tfc.airbearing.krylov.RecycledGMRES`, lean: no per-iteration
         operator wrappers). The relative
-        tolerance is set so that the linear error stays a tenth of what ``target`` (default the
-        Newton tolerance; with ``provisional_krylov`` a provisional step's :data:`PROVISIONAL_FACTOR`
-        × tol) allows from the current residual: the first film of a coupled time step, which
-        the coupling always corrects, then takes ~2 back-substitutions less. The observed Newton
-        contractions of :meth:`_predicted_residual` include the linear error GMRES left, so they
-        stay upper bounds."""
+        tolerance is set so that the linear error stays a tenth of what the Newton tolerance allows
+        from the current residual (also in a provisional step: the observed Newton contractions
+        of :meth:`_predicted_residual` then stay clear of the linear error, and its full Newton
+        step is accepted on its predicted residual; a tenth of the provisional target instead
+        saves 1.5 back-substitutions per coupled step at 128² but costs 0.7 flux evaluations more,
+        whose predicted residuals then miss the target)."""
         J = self.ab.net.jacobian(ff)
         J.data[self._diag_idx] += diag
-        rtol = min(0.1, max(0.1 * (self.tol if target is None else target) / rmax, 1e-12))
+        rtol = min(0.1, max(0.1 * self.tol / rmax, 1e-12))
         dP, ok = self._krylov.solve(J, -R, self._lu.solve, rtol=rtol, max_cycles=2)
         return dP if ok else None
 

@@ -97,9 +97,7 @@ DYNAMICS = Section("dynamics", "Coupled partial-contact slider dynamics (`workfl
     F("coupling_stop", "choice", "correction",
       "When a step's coupling iteration ends: its last correction within the tolerance, or the error that "
       "correction leaves, estimated from the observed contraction (one coupling iteration less in about "
-      "half the steps in partial contact; tfc.dynamics.newmark), the step's first film then solving its "
-      "linear system only to its provisional accuracy (provisional_krylov of "
-      "tfc.airbearing.transient).", choices=("correction", "contraction")),
+      "half the steps in partial contact; tfc.dynamics.newmark).", choices=("correction", "contraction")),
     F("initial_dz_nm", "float", 0.0, "Initial offset from the static attitude: z.", si_name="dz"),
     F("initial_dpitch_urad", "float", 0.0, "... pitch.", si_name="dpitch"),
     F("initial_droll_urad", "float", 0.0, "... roll.", si_name="droll"),
