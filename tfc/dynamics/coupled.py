@@ -271,7 +271,6 @@ class CoupledSlider:
             return cached[1]
         zd = track_height_on_grid(self.track, self.grid.x, self.grid.y, t, self.disk_speed,
                                   self.ab.cond.skew, self.track_mode, self.xi0)
-        zd.setflags(write=False)        # shared by the callers of this time
         self._disk_cache = (key, zd)
         return zd
 
