@@ -265,13 +265,13 @@ class CoupledSlider:
         time's is kept: a step's coupling iterations and its output row sample the same disk."""
         if self.track is None or self.track_mode == "flat":
             return None
-        key = (t, id(self.track), self.track_mode, self.xi0)
+        key = (t, self.track_mode, self.xi0)
         cached = getattr(self, "_disk_cache", None)
-        if cached is not None and cached[0] == key:
-            return cached[1]
+        if cached is not None and cached[0] is self.track and cached[1] == key:
+            return cached[2]
         zd = track_height_on_grid(self.track, self.grid.x, self.grid.y, t, self.disk_speed,
                                   self.ab.cond.skew, self.track_mode, self.xi0)
-        self._disk_cache = (key, zd)
+        self._disk_cache = (self.track, key, zd)
         return zd
 
     def added_height(self, t: float) -> np.ndarray | None:
