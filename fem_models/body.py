@@ -516,9 +516,17 @@ def _builtin(name: str, L: float, W: float, T: float, defaults: Mapping[str, Any
 #: transducer; the stack carries its metal structures for the thermal pole-tip protrusion (NiFe
 #: shield and pole, 1.5 µm each, either side of a 3 µm gap at the transducer: the 6 µm stack's
 #: faces; a 3 µm Cu coil layer behind it); the film stack is the same technology on femto and
-#: pico sliders.
+#: pico sliders. Heater rise (issue #12 item 5): an 18 µm alumina film, so that the stack (30 µm
+#: tall) sits on the AlTiC (at the transducer 15 µm from the trailing edge), and a 33 × 10 µm
+#: heater (the calibrated femto-cml's fitted 33.3 × 10.5 µm, whose fitted 26 µm film and 36 µm
+#: block also put its block on the AlTiC): the heater's heat reaches the substrate through the
+#: metal stack, not across 17 µm of alumina (k 1.8 against 50 W/(m K)). The heater's face
+#: hardly matters (22 × 4.5 → 38 × 14 µm: 1.95 → 1.78 K/mW at 20 mW); the path to the
+#: substrate does (1.95 → 0.81 K/mW), into the CML ANSYS models' 0.5–1 K/mW (docs/fem.md,
+#: "Published ranges").
 _ON_DOME = {"writer_length_um": 6.0, "heater_x_offset_um": 0.0, "heater_recess_um": 6.0,
-            "metal_structures": True}
+            "metal_structures": True, "overcoat_thickness_um": 18.0, "writer_height_um": 30.0,
+            "heater_width_um": 33.0, "heater_height_um": 10.0}
 
 #: femto-tfc: the transducer (the reader) between its NiFe shield and the NiFe pole across a
 #: 0.1 µm read gap (the heater film's thickness), not in the middle of a 3 µm gap: the metal's
@@ -530,20 +538,20 @@ _READ_GAP = {"pole_gap_um": 0.1}
 BODY_MODELS.add("femto-tfc", _builtin("femto-tfc", 0.85e-3, 0.70e-3, 0.23e-3, dict(_ON_DOME, **_READ_GAP)),
                 summary="femto slider 0.85x0.70x0.23 mm, AlTiC + 35 µm alumina overcoat, 6 µm effective "
                         "reader/writer block with a NiFe shield and pole either side of a 0.1 µm read gap "
-                        "at the transducer, 0.1x22x4.5 µm heater in the gap, 6 µm behind the ABS (dome "
-                        "on the transducer)",
+                        "at the transducer, 0.1x33x10 µm heater in the gap, 6 µm behind the ABS (dome "
+                        "on the transducer), 18 µm alumina film (the stack on the AlTiC)",
                 citation="spec §13 (CML TFC workflow materials and heater sample); docs/fem.md")
 BODY_MODELS.add("pico-tfc", _builtin("pico-tfc", 1.25e-3, 1.00e-3, 0.30e-3,
-                                     {**_ON_DOME, "overcoat_thickness_um": 45.0, "writer_width_um": 60.0,
-                                      "writer_height_um": 30.0, "heater_width_um": 30.0,
-                                      "heater_height_um": 6.0}),
-                summary="pico slider 1.25x1.00x0.30 mm (INSIC-type): femto transducer stack, wider and "
-                        "taller block and heater, 45 µm overcoat",
+                                     {**_ON_DOME, "writer_width_um": 60.0, "heater_width_um": 30.0,
+                                      "heater_height_um": 8.0}),
+                summary="pico slider 1.25x1.00x0.30 mm (INSIC-type): femto transducer stack, wider block, "
+                        "0.1x30x8 µm heater (the larger body's cooler heater: 30x8 keeps it in the "
+                        "sourced range)",
                 citation="spec §12.7, §13; docs/fem.md")
 BODY_MODELS.add("femto-mtp", _builtin("femto-mtp", 0.85e-3, 0.70e-3, 0.23e-3,
-                                      {**_ON_DOME, "heater_width_um": 12.0}),
-                summary="femto slider for micro-trailing-pad designs: femto-tfc with a narrower heater "
-                        "(12 µm) for the narrow pad",
+                                      {**_ON_DOME, "heater_width_um": 16.0, "heater_height_um": 14.0}),
+                summary="femto slider for micro-trailing-pad designs: the femto stack with a narrower, "
+                        "taller heater (16x14 µm) for the narrow pad",
                 citation="spec §13, §12.8 (RECON parameter set); docs/fem.md")
 BODY_MODELS.add("femto-tfc-detailed", _builtin("femto-tfc-detailed", 0.85e-3, 0.70e-3, 0.23e-3,
                                                {"detailed": True, "overcoat_thickness_um": 25.0,

@@ -28,8 +28,8 @@ def test_femto_cml_transducer_temperature_follows_the_ansys_ecs_curve():
     """65² graded air bearing, mesh resolution 0.5, power continuation 0 → 40 mW: the ABS
     temperature rise at the transducer within 8 % of the ANSYS ECS curve (measured +0.0 to
     +1.3 % here; +3.7 to +5.8 % at the calibration's 129² and resolution 1.0, docs/fem.md); the
-    heater's peak above it and in the range the built-ins are held to (0.5–3 K/mW; measured
-    0.77–0.83 K/mW)."""
+    heater's peak above it and in the sourced range the built-ins are held to (0.5–1.0 K/mW,
+    test_transducer_on_dome.HEATER_RISE_K_PER_MW; measured 0.77–0.83 K/mW)."""
     if not (REF / "Rail.dat").exists():
         pytest.skip("shared CML reference files are absent")
     from tfc.assembly import coupled_loop
@@ -54,4 +54,4 @@ def test_femto_cml_transducer_temperature_follows_the_ansys_ecs_curve():
         ecs = float(b.abs_temperature[i, j] - b.ambient_temperature)
         assert ecs == pytest.approx(ansys, rel=0.08), (power_mW, ecs)
         heater = b.heater["heater_peak_rise_K"]
-        assert ecs < heater and 0.5 <= heater / power_mW <= 3.0, (power_mW, heater)
+        assert ecs < heater and 0.5 <= heater / power_mW <= 1.0, (power_mW, heater)

@@ -37,23 +37,32 @@ def dome_peak(pt, case, half_window=40e-6):
     return bm.x[i], bm.y[j]
 
 
-def assert_flying_ranges(point, model, power_mW):
+#: heater peak rise per mW in flight, K/mW: the CML group's ANSYS models of femto sliders put
+#: the heater at 0.71 K/mW (CML TFC Code Manual, Zheng & Bogy, CML 2009, §4.5: 3.544 K above
+#: 25 C at 5 mW), the transducer (ECS) of the flying-td slider at 0.67 K/mW at 10 mW down to
+#: 0.46 K/mW at 75 mW (Flying Touchdown Code Manual, Sakhalkar, CML 2020, §1.4; tfc's femto-cml
+#: reproduces it, test_heater_temperature_sources.py) and its static-td sensor without an air
+#: bearing at 0.85 K/mW; the heater runs hotter than the ABS in front of it, so 0.5–1.0 K/mW
+#: (docs/fem.md, "Published ranges")
+HEATER_RISE_K_PER_MW = (0.5, 1.0)
+
+#: femto-tfc-detailed is not re-laid (its heater lies in the reader-writer separation against the
+#: photoresist-insulated coil): 1.5 K/mW at 60 mW, 1.3 at 100 mW; held to the earlier 0.5–3 K/mW
+#: (3: an assumption, no source gives it)
+DETAILED_HEATER_RISE_K_PER_MW = (0.5, 3.0)
+
+
+def assert_flying_ranges(point, model, power_mW, heater_range=HEATER_RISE_K_PER_MW):
     """A coupled point's flying protrusion efficiency in 0.1–0.3 nm/mW and its heater's peak rise
-    in 0.5–3 K/mW (docs/fem.md, "Published ranges")."""
+    in ``heater_range`` (K/mW; docs/fem.md, "Published ranges")."""
     # efficiency: spec §13's 0.1–0.2 nm/mW; the CML ANSYS model's 0.166 nm/mW at 70 mW
     # (../shared/reference, ansys_protrusion_70mW.npz); the FE body at sub-nm spacing runs above
-    # heater rise, lower bound 0.5 K/mW: the heater is hotter than the ABS in front of it, and the
-    # CML ANSYS model of the flying-td slider puts the ECS there at 0.67-0.46 K/mW over 10-75 mW
-    # (Flying Touchdown Code Manual, Sakhalkar, CML 2020, §1.4; tfc's femto-cml reproduces it,
-    # test_heater_temperature_sources.py); the CML TFC Code Manual's ANSYS example (Zheng & Bogy,
-    # CML 2009, §4.5) peaks 3.544 K above 25 C at 5 mW, 0.71 K/mW, in its heater. Upper bound
-    # 3 K/mW: no source gives one (the closed-form spreading estimate of docs/fem.md, "Sanity")
     eff = float(point.protrusion.max()) * 1e9 / power_mW
     assert 0.1 <= eff <= 0.3, eff
     bm = point.body.body_mesh
     heater = np.unique(bm.mesh.t[:, bm.region_id == bm.region_names.index(model.body.body.heater)])
     rise_K_per_mW = float(point.body.temperature[heater].max() - point.body.ambient_temperature) / power_mW
-    assert 0.5 <= rise_K_per_mW <= 3.0, rise_K_per_mW
+    assert heater_range[0] <= rise_K_per_mW <= heater_range[1], rise_K_per_mW
 
 
 @pytest.mark.slow
@@ -62,8 +71,13 @@ def test_transducer_is_the_close_point_near_touchdown(case_name, body_name, n):
     case = load_case(f"builtin:{case_name}", {"solver.grid_nx": n, "solver.grid_ny": n, "body.model": body_name,
                                               "body.overrides": {"mesh_resolution": 0.5}})
     model = coupled_loop(case)
+    # touch-down as the quick start takes it, at a 1 nm minimum spacing (the contact onset of a
+    # smooth disk's roughness, docs/tfc_loop.md): with the heaters in the sourced range the last
+    # nanometre to 0 nm costs 100-200 mW more against the air bearing (femto-tfc 280 mW, pico-tfc
+    # 218 mW, femto-mtp beyond 400 mW at these settings, docs/fem.md)
     _, proto = validate_table(PROTOCOL, {"powers_mW": [0.0, 60.0, 120.0, 180.0, 240.0],
-                                         "tolerance_mW": 4.0})
+                                         "tolerance_mW": 4.0, "criterion": "min-spacing",
+                                         "threshold_nm": 1.0})
     out = run_touchdown(case, proto, model)
     td, tr = out.touchdown_point, case.slider.transducer
     unheated = min(p.static.min_spacing for p in out.points if p.power == 0.0)
@@ -83,7 +97,8 @@ def test_transducer_is_the_close_point_near_touchdown(case_name, body_name, n):
     assert abs(xp - tr.x) <= max(3e-6, dx) + 1e-12 and abs(yp - tr.y) <= max(3e-6, dy) + 1e-12
 
     # flying protrusion efficiency and heater rise at touch-down in the published ranges
-    assert_flying_ranges(td, model, td.power * 1e3)
+    assert_flying_ranges(td, model, td.power * 1e3,
+                         DETAILED_HEATER_RISE_K_PER_MW if body_name == "femto-tfc-detailed" else HEATER_RISE_K_PER_MW)
 
 
 @pytest.mark.parametrize("body_name", ["femto-tfc", "pico-tfc", "femto-mtp", "femto-tfc-detailed"])
@@ -104,17 +119,18 @@ def test_builtin_heater_sits_in_the_transducer_stack(body_name):
     assert h.lo[2] >= 3e-6  # a few µm behind the ABS
 
 
-@pytest.mark.parametrize("name, power_mW, n, resolution", [("femto-tfc", 60.0, 33, 0.4), ("femto-mtp", 80.0, 33, 0.4),
-                                                           ("pico-tfc", 60.0, 49, 0.5)])
+@pytest.mark.parametrize("name, power_mW, n, resolution", [("femto-tfc", 110.0, 33, 0.4),
+                                                           ("femto-mtp", 140.0, 33, 0.4),
+                                                           ("pico-tfc", 120.0, 49, 0.5)])
 def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power_mW, n, resolution):
     """One coupled equilibrium near touch-down (33² air bearing, mesh resolution 0.4; the 1.25 mm
     pico slider 49² and 0.5, which its thin film elements need), reached by power continuation: the
     unheated transducer FH in 8–13 nm (the CML flying-td case flies 10.25 nm, docs/fem.md), the
     flying protrusion efficiency in 0.1–0.3 nm/mW (published 0.1–0.2, the ANSYS example 0.166;
-    the FE body at sub-nanometre spacing runs slightly above) and the heater's rise in 0.5–3 K/mW
-    (docs/fem.md, "Published ranges": the lower bound sourced, see assert_flying_ranges). Measured:
-    0.237 / 0.248 / 0.231 nm/mW, 1.43 / 1.64 / 1.07 K/mW (femto-tfc, femto-mtp, pico-tfc; the
-    calibrated femto-cml's heater runs 0.74–0.87 K/mW, docs/fem.md)."""
+    the FE body at sub-nanometre spacing runs slightly above) and the heater's rise in the sourced
+    0.5–1.0 K/mW (docs/fem.md, "Published ranges"; see HEATER_RISE_K_PER_MW). Measured:
+    0.138 / 0.152 / 0.127 nm/mW, 0.70 / 0.87 / 0.67 K/mW (femto-tfc at 110 mW, femto-mtp at 140,
+    pico-tfc at 120; the calibrated femto-cml's heater runs 0.74–0.87 K/mW, docs/fem.md)."""
     from tfc.coupling.continuation import PowerPath
 
     case = load_case(f"builtin:{name}", {"solver.grid_nx": n, "solver.grid_ny": n,
@@ -150,8 +166,9 @@ def _fe_node_spacing_gap(body_overrides, pitch=110e-6, power_mW=50.0, htc=1e6):
 def test_femto_tfc_transducer_is_the_closest_fe_node_of_the_pad():
     """The quick start's body at production sampling, cheaply (one FE solve, no air bearing):
     the transducer between the shield and the pole across the 0.1 µm read gap is within
-    0.3 nm of the pad's closest point (measured 0.10 nm); the 3 µm gap of the other effective
-    bodies leaves it in a valley between two NiFe ridges and the trailing ridge 1.5 µm behind it
-    closer to the disk by more (measured 0.64 nm) — the 0.40 nm the 193² quick start showed."""
+    0.3 nm of the pad's closest point (measured 0.13 nm; 0.10 nm before the heater re-lay of
+    issue #12 item 5); the 3 µm gap of the other effective bodies leaves it in a valley between
+    two NiFe ridges and the trailing ridge 1.5 µm behind it closer to the disk by more (measured
+    0.54 nm; 0.64 nm before) — the 0.40 nm the 193² quick start showed with the 3 µm gap."""
     assert _fe_node_spacing_gap({}) <= 0.3
     assert _fe_node_spacing_gap({"pole_gap_um": 3.0}) > 0.3

@@ -116,5 +116,5 @@ def test_body_parameters_and_model_lookup():
     assert par.name == "parametric" and np.isclose(par.width, 0.8e-3)
     moved = get_body_model("pico-tfc", None, {}, outline=(1.2e-3, 1.0e-3, 0.3e-3))
     assert np.isclose(moved.length, 1.2e-3) and np.isclose(
-        moved.region("overcoat").hi[0] - moved.region("overcoat").lo[0], 45e-6)
+        moved.region("overcoat").hi[0] - moved.region("overcoat").lo[0], 18e-6)  # the re-laid film (issue #12 item 5; 45 µm before)
     assert set(BODY_MODELS.names()) >= {"femto-tfc", "pico-tfc", "femto-mtp"}

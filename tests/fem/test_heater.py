@@ -112,12 +112,16 @@ def test_partial_leads_on_the_body_keep_the_power_and_move_the_heat(femto_bodies
     # the current crowds at the back-side contacts near the film's y ends: the Joule-weighted
     # mean temperature (what the resistance sees) is no longer the volume mean
     a, b = sj.summary(), su.summary()
-    # (0.9 K of a 190 K rise on the built-in femto, whose heater sits in the metal stack; whole-face
-    # leads reproduce the uniform source to 1e-8 of the rise, test above)
+    # (on the built-in femto, whose heater sits in the metal stack on the AlTiC, the Joule-weighted
+    # mean 0.008 K of a 96 K mean rise, 8e-5 of it, off the volume mean; 0.9 K of 190 K before the
+    # re-lay of issue #12 item 5; whole-face leads reproduce the uniform source to 1e-8 of the
+    # rise, test above)
     assert abs(a["heater_peak_temperature_C"] - b["heater_peak_temperature_C"]) > 1e-3 * (
         b["heater_peak_temperature_C"] - 25.0)
-    assert abs(a["heater_joule_mean_temperature_C"] - a["heater_mean_temperature_C"]) > 0.1
-    assert sb.electrics.contact_fraction == pytest.approx(0.5)  # snapped to the film's z node planes
+    assert abs(a["heater_joule_mean_temperature_C"] - a["heater_mean_temperature_C"]) > 1e-5 * (
+        a["heater_mean_temperature_C"] - 25.0)
+    # snapped to the film's z node planes: 1/3 on the 10 µm tall heater (1/2 on the 4.5 µm one before)
+    assert sb.electrics.contact_fraction == pytest.approx(1 / 3)
     assert sb.electrics.resistance > femto_bodies["uniform"].electrics.resistance
 
 
