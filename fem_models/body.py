@@ -551,30 +551,33 @@ _ON_DOME = {"writer_length_um": 6.0, "heater_x_offset_um": 0.0, "heater_recess_u
             "metal_structures": True, "overcoat_thickness_um": 18.0, "writer_height_um": 30.0,
             "heater_width_um": 33.0, "heater_height_um": 10.0}
 
-#: femto-tfc: the transducer (the reader) between its NiFe shield and the NiFe pole across a
-#: 0.1 µm read gap (the heater film's thickness), not in the middle of a 3 µm gap: the metal's
-#: pole-tip protrusion then peaks at the transducer, where the 3 µm gap left it in a valley
-#: between two NiFe ridges and put the closest point at 193² on the trailing ridge, 2.8 µm behind
-#: it, 0.40 nm below it; now 0.06 nm (docs/fem.md, "Metal structures").
+#: femto-tfc, femto-mtp, pico-tfc: the transducer (the reader) between its NiFe shield and the
+#: NiFe pole across a 0.1 µm read gap (the heater film's thickness), not in the middle of a 3 µm
+#: gap: the metal's pole-tip protrusion then peaks at the transducer, where the 3 µm gap left it
+#: in a valley between two NiFe ridges and put the closest point at 193² on the trailing ridge,
+#: 2.8 µm behind it, 0.40 nm below it; now 0.06 nm (docs/fem.md, "Metal structures"). On the
+#: continuous surface (``coupling.spacing_on = "surface"``) the 3 µm gap left pico-tfc and
+#: femto-mtp 0.51–0.85 nm above the ridge (49²/65²).
 _READ_GAP = {"pole_gap_um": 0.1}
 
 BODY_MODELS.add("femto-tfc", _builtin("femto-tfc", 0.85e-3, 0.70e-3, 0.23e-3, dict(_ON_DOME, **_READ_GAP)),
-                summary="femto slider 0.85x0.70x0.23 mm, AlTiC + 35 µm alumina overcoat, 6 µm effective "
+                summary="femto slider 0.85x0.70x0.23 mm, AlTiC + 18 µm alumina film, 30 µm tall 6 µm effective "
                         "reader/writer block with a NiFe shield and pole either side of a 0.1 µm read gap "
                         "at the transducer, 0.1x33x10 µm heater in the gap, 6 µm behind the ABS (dome "
-                        "on the transducer), 18 µm alumina film (the stack on the AlTiC)",
+                        "on the transducer); the stack stands on the AlTiC",
                 citation="spec §13 (CML TFC workflow materials and heater sample); docs/fem.md")
 BODY_MODELS.add("pico-tfc", _builtin("pico-tfc", 1.25e-3, 1.00e-3, 0.30e-3,
-                                     {**_ON_DOME, "writer_width_um": 60.0, "heater_width_um": 30.0,
+                                     {**_ON_DOME, **_READ_GAP, "writer_width_um": 60.0, "heater_width_um": 30.0,
                                       "heater_height_um": 8.0}),
-                summary="pico slider 1.25x1.00x0.30 mm (INSIC-type): femto transducer stack, wider block, "
-                        "0.1x30x8 µm heater (the larger body's cooler heater: 30x8 keeps it in the "
+                summary="pico slider 1.25x1.00x0.30 mm (INSIC-type): femto transducer stack (0.1 µm read "
+                        "gap), wider block, 0.1x30x8 µm heater (the larger body's cooler heater: 30x8 keeps it in the "
                         "sourced range)",
                 citation="spec §12.7, §13; docs/fem.md")
 BODY_MODELS.add("femto-mtp", _builtin("femto-mtp", 0.85e-3, 0.70e-3, 0.23e-3,
-                                      {**_ON_DOME, "heater_width_um": 16.0, "heater_height_um": 14.0}),
+                                      {**_ON_DOME, **_READ_GAP, "heater_width_um": 16.0,
+                                       "heater_height_um": 14.0}),
                 summary="femto slider for micro-trailing-pad designs: the femto stack with a narrower, "
-                        "taller heater (16x14 µm) for the narrow pad",
+                        "taller heater (16x14 µm) for the narrow pad, 0.1 µm read gap",
                 citation="spec §13, §12.8 (RECON parameter set); docs/fem.md")
 BODY_MODELS.add("femto-tfc-detailed", _builtin("femto-tfc-detailed", 0.85e-3, 0.70e-3, 0.23e-3,
                                                {"detailed": True, "overcoat_thickness_um": 25.0,
