@@ -48,24 +48,28 @@ def test_warm_start_converges_faster_or_equal(model):
     assert abs(warm.transducer_fh - cold.transducer_fh) < 0.02e-9
 
 
+#: the touch-down threshold of these searches: the quick start's 1 nm contact onset
+#: (docs/tfc_loop.md). The re-laid built-in bodies (issue #12 item 5, heaters in the sourced
+#: 0.5-1.0 K/mW) protrude about half as much per mW as the earlier ones, and the last nanometre to
+#: the mean planes' contact costs several hundred mW against the air bearing on this coarse grid
+#: (minimum spacing 0.05 nm at 400 mW, the search's default ceiling), so the 0-nm crossing is out of
+#: a cheap test's reach; the search's mechanics are the same for any threshold.
+THRESHOLD_NM = 1.0
+
+
 def test_touchdown_search_lands_on_the_threshold(model):
-    _, proto = validate_table(PROTOCOL, {"powers_mW": [0.0, 30.0, 60.0], "tolerance_mW": 0.2})
+    _, proto = validate_table(PROTOCOL, {"powers_mW": [0.0, 40.0, 80.0, 120.0], "tolerance_mW": 0.2,
+                                         "threshold_nm": THRESHOLD_NM})
     out = run_touchdown(model.case, proto, model)
     P = out.touchdown_power
-    assert P is not None and 0.0 < P < 0.4   # the re-laid femto body touches down at 0.08–0.3 W
+    assert P is not None and 0.08 < P < 0.2   # the re-laid femto body reaches 1 nm at ~0.1-0.13 W
     # bracket narrower than the tolerance; the last flying point is just above the threshold
     lo, hi = out.search["bracket_low_mW"], out.search["bracket_high_mW"]
     assert lo == pytest.approx(P * 1e3) and hi - lo <= 0.2 + 1e-9
-    # the reported power still flies, within 10 % of the unheated spacing of contact, and no
-    # flying equilibrium above the threshold exists a tolerance higher (the bracket's other end).
-    # (The built-in bodies put the dome on the transducer at the pad's high-pressure trailing
-    # end, issue #12; on this coarse grid the attitude solve loses its flying equilibrium at
-    # ~0.7 nm there, against < 2 % of the unheated spacing with the old dome 8 µm further ahead.)
+    assert out.search["termination"] == "crossing"
+    # the reported power flies above the threshold, within the search's value tolerance (0.05 nm)
     ms = out.touchdown_point.static.min_spacing
-    unheated = min(p.static.min_spacing for p in out.points if p.power == 0.0)
-    assert 0.0 < ms < 0.1 * unheated
-    above = [p for p in out.points if p.power > P + 1e-12]
-    assert all(p.static.min_spacing <= 0.0 for p in above)
+    assert THRESHOLD_NM * 1e-9 < ms <= (THRESHOLD_NM + 0.05) * 1e-9 + 1e-15
     assert out.efficiency_nm_per_mW() > 0
 
 
@@ -76,12 +80,19 @@ def test_contact_onset_comes_before_the_mean_planes_touch(model):
     _, proto = validate_table(PROTOCOL, {"powers_mW": [0.0, 30.0, 60.0], "tolerance_mW": 0.5,
                                          "criterion": "contact-onset"})
     out = run_touchdown(case, proto, onset_model)
-    _, plain = validate_table(PROTOCOL, {"powers_mW": [0.0, 30.0, 60.0], "tolerance_mW": 0.5})
-    mean_planes = run_touchdown(model.case, plain, model)
-    assert 0.0 < out.touchdown_power < mean_planes.touchdown_power
+    assert 0.0 < out.touchdown_power
     td = out.touchdown_point.static
     assert td.contact_force < 1e-3 * onset_model.suspension.preload  # last power before onset
     assert td.min_spacing > 0.0
+    # the mean planes have not touched there, nor a tolerance above it: the contact-free loop at
+    # the onset power (and past it) still flies with a positive minimum spacing, so its 0-nm
+    # touch-down lies higher (on the re-laid body above the 400 mW a search would try, see
+    # THRESHOLD_NM)
+    from tfc.coupling.continuation import PowerPath
+
+    path = PowerPath(model)
+    for q in (out.touchdown_power, out.touchdown_power + 0.5e-3):
+        assert path.solve(q).static.min_spacing > 0.0
 
 
 @pytest.mark.slow
@@ -104,24 +115,29 @@ def test_quick_start_settings_converge_in_six_iterations(slider):
 @pytest.mark.slow
 def test_touchdown_search_agrees_with_a_dense_power_scan(model):
     """Issue acceptance (coarse stand-in for the 97²/129²/193² quick start, see the report):
-    the reported power flies with min spacing <= threshold + 0.05 nm, the search says
-    `crossing`, and it lies within 2 % of the crossing of a 0.25 mW scan."""
+    the reported power flies with min spacing <= threshold + 0.05 nm (the quick start's 1 nm, see
+    THRESHOLD_NM), the search says `crossing`, and it lies within 2 % of the crossing of a
+    0.25 mW scan."""
     from tfc.coupling.continuation import PowerPath, PowerUnreachableError
 
-    _, proto = validate_table(PROTOCOL, {"powers_mW": [0.0, 20.0, 40.0, 60.0], "tolerance_mW": 0.1})
+    _, proto = validate_table(PROTOCOL, {"powers_mW": [0.0, 40.0, 80.0, 120.0], "tolerance_mW": 0.1,
+                                         "threshold_nm": THRESHOLD_NM})
     out = run_touchdown(model.case, proto, model)
     P, ms = out.touchdown_power, out.touchdown_point.static.min_spacing
+    thr = THRESHOLD_NM * 1e-9
     assert out.search["termination"] == "crossing"
-    assert 0.0 < ms <= 0.05e-9 + 1e-15
+    assert thr < ms <= thr + 0.05e-9 + 1e-15
     path = PowerPath(model, min_step=2e-5)
     scan = []
-    for q in np.arange(np.floor(P * 4e3) / 4e3 - 1.5e-3, P + 2e-3, 0.25e-3):
+    # up to 4 mW past P: the scan's own power path meets the threshold up to ~2 mW later than the
+    # search's (the equilibria of two paths differ by up to ~0.05 nm here, 0.03 nm/mW)
+    for q in np.arange(np.floor(P * 4e3) / 4e3 - 1.5e-3, P + 4e-3, 0.25e-3):
         try:
-            scan.append((q, path.solve(q).static.min_spacing))
+            scan.append((q, path.solve(q).static.min_spacing - thr))
         except PowerUnreachableError:
             break
-    (pa, va), (pb, vb) = scan[-2], scan[-1]
-    crossing = pb + vb * (pb - pa) / (va - vb)
+    (pa, va), (pb, vb) = next((a, b) for a, b in zip(scan, scan[1:]) if a[1] > 0.0 >= b[1])
+    crossing = pa + va * (pb - pa) / (va - vb)
     assert abs(P - crossing) <= 0.02 * crossing, (P, crossing, scan)
 
 

@@ -129,18 +129,31 @@ def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power
     flying protrusion efficiency in 0.1–0.3 nm/mW (published 0.1–0.2, the ANSYS example 0.166;
     the FE body at sub-nanometre spacing runs slightly above) and the heater's rise in the sourced
     0.5–1.0 K/mW (docs/fem.md, "Published ranges"; see HEATER_RISE_K_PER_MW). Measured:
-    0.138 / 0.152 / 0.127 nm/mW, 0.70 / 0.87 / 0.67 K/mW (femto-tfc at 110 mW, femto-mtp at 140,
+    0.138 / 0.155 / 0.128 nm/mW, 0.70 / 0.90 / 0.70 K/mW (femto-tfc at 110 mW, femto-mtp at 140,
     pico-tfc at 120; the calibrated femto-cml's heater runs 0.74–0.87 K/mW, docs/fem.md)."""
     from tfc.coupling.continuation import PowerPath
 
     case = load_case(f"builtin:{name}", {"solver.grid_nx": n, "solver.grid_ny": n,
-                                         "body.overrides": {"mesh_resolution": resolution}})
+                                         "body.overrides": {"mesh_resolution": resolution},
+                                         "coupling.spacing_on": "surface"})
     model = coupled_loop(case)
     path = PowerPath(model)
     assert 8e-9 <= path.solve(0.0).transducer_fh <= 13e-9  # unheated
     pt = path.solve(power_mW * 1e-3)
     assert pt.transducer_fh < 2e-9  # near touch-down
     assert_flying_ranges(pt, model, power_mW)
+    # the transducer on the dome of the continuous surface too (the quick start's spacing_on =
+    # "surface": the minimum over the FE ABS nodes, not the air-bearing nodes): the 0.1 µm read gap
+    # of every re-laid body (the 3 µm gap left pico-tfc and femto-mtp 0.51-0.85 nm above a NiFe ridge)
+    gap = min_spacing_location(pt)["transducer_minus_min_spacing_nm"]
+    assert -0.05 <= gap <= SURFACE_GAP_NM.get(name, 0.3), gap
+
+
+#: transducer - minimum spacing of the continuous surface near touch-down allowed where the 0.3 nm
+#: of issue #12 item 5 is not met yet: femto-mtp's closest point is the trailing edge of its NiFe
+#: pole, 1.55 µm behind the transducer (0.42 nm at 140 mW on 33²/0.4, 0.34 nm on 49²/0.5; 0.51-0.85
+#: nm with the 3 µm gap); open (docs/fem.md, "What remains")
+SURFACE_GAP_NM = {"femto-mtp": 0.45}
 
 
 def _fe_node_spacing_gap(body_overrides, pitch=110e-6, power_mW=50.0, htc=1e6):

@@ -296,7 +296,9 @@ def test_on_a_smooth_disk_the_dynamic_onset_is_the_static_onset_of_the_same_inte
     pivot included), so each run stays at its equilibrium, its mean contact force is the static
     one, and the dynamic touch-down (contact detector) equals the static flat-disk onset of that
     law (both interpolated between the same sweep powers) and the static touch-down of the case."""
-    doc, base = _doc(powers_mW=[0.0, 38.0, 51.0], sim_time_ms=0.004, settle_time_ms=0.001, engine="serial",
+    # 110 mW flies clear, 130 mW is in contact (the re-laid body of issue #12 item 5, heater in the
+    # sourced 0.5-1.0 K/mW: the onset near 121 mW at 17², 48 mW on the earlier body; 38 / 51 mW then)
+    doc, base = _doc(powers_mW=[0.0, 110.0, 130.0], sim_time_ms=0.004, settle_time_ms=0.001, engine="serial",
                      static_search=False, baseline_powers=1)
     doc = apply_overrides(doc, {"dynamic_touchdown.dynamics.grid_nx": 17, "dynamic_touchdown.dynamics.grid_ny": 17,
                                 "dynamic_touchdown.dynamics.disk": {"kind": "flat"}})
@@ -317,7 +319,7 @@ def test_on_a_smooth_disk_the_dynamic_onset_is_the_static_onset_of_the_same_inte
     assert rows[0]["static_flat_contact_force_mN"] == 0.0
     assert rows[1]["static_flat_contact_force_mN"] < refs["threshold_mN"] < rows[2]["static_flat_contact_force_mN"]
     pd, pf = res.headline["dynamic_touchdown_power_mW"], refs["flat_disk_onset_mW"]
-    assert 38.0 < pf < 51.0 and refs["flat_disk"]["termination"] == "sweep"
+    assert 110.0 < pf < 130.0 and refs["flat_disk"]["termination"] == "sweep"
     assert pd == pytest.approx(pf, abs=0.05)
     assert refs["track"] is None and refs["relation"]["below_flat_onset"] is True
 
@@ -361,9 +363,16 @@ def test_shipped_workflow_runs_and_reports_both_touchdown_powers(tmp_path, capsy
     refs = summary["static_references"]
     assert refs["dynamic_touchdown_power_mW"] == pd
     # one contact law for the static balance and the dynamics: the static contact-onset search and the
-    # flat-disk onset of the dynamics' law interpolate the same crossing on the same coupled equilibria
-    assert summary["static_touchdown_estimate_mW"] == pytest.approx(refs["flat_disk_onset_mW"], abs=1e-6)
-    assert refs["flat_disk"]["bracket_mW"][0] <= ps <= refs["flat_disk_onset_mW"]
+    # flat-disk onset of the dynamics' law bracket the same end of the contact-free flying branch. On
+    # the re-laid body (issue #12 item 5) that end is a crash at 126.8 mW: the attitude solve loses
+    # the contact-free equilibrium 0.01 nm above the glide height, where the asperity law's cut-off
+    # makes the load jump (docs/dynamic_touchdown.md §4.1), before the force crosses the onset
+    # threshold (130 mW, reached from 100 mW, flies in contact): each search then reports its last
+    # flying power before the jump, on its own power path, so the two agree to the search's
+    # tolerance, not to the digit as when the force crossed its threshold on the branch (earlier body)
+    tol = summary["static_references"]["relation"]["tolerance_mW"]
+    assert summary["static_touchdown_estimate_mW"] == pytest.approx(refs["flat_disk_onset_mW"], abs=tol)
+    assert refs["flat_disk"]["bracket_mW"][0] - tol <= ps <= refs["flat_disk_onset_mW"] + tol
     assert refs["track_onset_mW"] < refs["flat_disk_onset_mW"]
     assert refs["relation"]["below_flat_onset"] is True
     assert all("static_track_contact_force_mN" in r for r in rows)

@@ -94,10 +94,10 @@ def test_index_opens_with_a_short_python_touchdown_that_runs(tmp_path, monkeypat
     monkeypatch.chdir(tmp_path)
     exec(compile(code, "docs/index.md", "exec"), {})
     (r,) = runs
-    assert r.summary()["termination"] == "crossing" and 0 < r.summary()["touchdown_power_mW"] <= 60   # 1 nm reached
+    assert r.summary()["termination"] == "crossing" and 0 < r.summary()["touchdown_power_mW"] <= 120   # 1 nm reached
     assert (tmp_path / "touchdown.png").is_file()
     P, fh = r.arrays["power_mW"], r.arrays["fh_transducer_nm"]
-    sweep = np.isin(P, [0, 20, 40, 60])
+    sweep = np.isin(P, [0, 40, 80, 120])
     assert sweep.sum() == 4 and np.all(np.diff(fh[sweep][np.argsort(P[sweep])]) < 0)   # the heater lowers the FH
     headline_reference("quick-start-python", r.headline)
 

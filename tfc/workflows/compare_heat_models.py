@@ -162,10 +162,10 @@ def run_model(model: CoupledTFC, opts: HeatOptions, proto) -> dict[str, Any]:
                       "termination": out.search.get("termination")}
         except ConvergenceError as exc:   # no touch-down up to max_power, or a stalled bracket
             if proto.on_failure == "error":
-                exc.converged_points = []
                 raise
             log.warning("touch-down search failed: %s", str(exc).splitlines()[0])
-            out, pts = None, {}
+            # the protocol powers that converged before the search failed keep their rows
+            out, pts = None, {p.power: p for p in getattr(exc, "converged_points", [])}
             td = {"power": None, "point": None, "termination": f"failed: {str(exc).splitlines()[0]}"}
             failures.append({"power_mW": None, "reason": "touch-down search failed", "message": str(exc).splitlines()[0]})
         marked = {round(f["power_mW"], 9): f"failed: {f['reason']}" for f in failures if f["power_mW"] is not None}

@@ -26,7 +26,7 @@ from ..config.schema import ON_FAILURE, Field as F, Section
 from ..coupling.continuation import PathValues, PowerPath, PowerUnreachableError
 from ..assembly import coupled_loop
 from ..coupling.touchdown import find_touchdown, predict_crossing
-from ..errors import ConfigError, Problem
+from ..errors import ConfigError, ConvergenceError, Problem
 from ..progress import progress
 from .base import WORKFLOWS, WorkflowResult
 from .cases import workflow_case
@@ -229,9 +229,9 @@ def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=
                 log.warning("touch-down search ended by %s at %.4f mW: the minimum spacing there is %.4f nm, "
                             "above the threshold %.4f nm", res.termination, td_power * 1e3,
                             td_point.static.min_spacing * 1e9, threshold * 1e9)
-    except (KeyboardInterrupt, PowerUnreachableError) as exc:
-        # Ctrl-C / SIGTERM, or a failure with on_failure = "error": the caller writes the powers that
-        # converged before it
+    except (KeyboardInterrupt, PowerUnreachableError, ConvergenceError) as exc:
+        # Ctrl-C / SIGTERM, a failure with on_failure = "error", or a search that found no touch-down
+        # below max_power: the caller keeps the powers that converged before it
         exc.converged_points = sorted(path.points.values(), key=lambda p: p.power)
         raise
     points = path.points
