@@ -39,7 +39,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--grid", type=int, default=128)
     ap.add_argument("--powers", type=int, default=10)
-    ap.add_argument("--max-power-mW", type=float, default=80.0)
+    # the shipped workflow's range: the re-laid femto-tfc (issue #12 item 5) touches down dynamically
+    # at ~107 mW and statically at ~126 mW on its 25² settings (80 mW reached neither)
+    ap.add_argument("--max-power-mW", type=float, default=170.0)
     ap.add_argument("--sim-time-ms", type=float, default=0.3)
     ap.add_argument("--settle-time-ms", type=float, default=0.02)
     ap.add_argument("--engines", default="serial,process")

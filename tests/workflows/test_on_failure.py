@@ -52,6 +52,22 @@ def test_compare_heat_models_touchdown_search_records_the_failure(tmp_path):
     assert s["termination"].startswith("1 failure(s), recorded")
 
 
+def test_compare_heat_models_keeps_the_rows_of_a_search_without_touchdown(tmp_path):
+    """A model whose touch-down search finds no crossing below ``max_power_mW`` (the re-laid
+    built-ins' 0-nm crossing lies above 400 mW on coarse grids, issue #12 item 5) keeps the rows of
+    the protocol powers that converged; its touch-down row says why there is no power."""
+    over = {**COARSE, "coupling.max_iterations": 30}
+    doc = {"workflow": "compare-heat-models", "case": "builtin:femto-tfc", "overrides": over,
+           "compare_heat_models": {"powers_mW": [0.0, 20.0], "tolerance_mW": 5.0, "max_power_mW": 30.0,
+                                   "models": [{"name": "ju", "model": "ju", "viscous_heating": False}]}}
+    s = run_workflow(doc, out=tmp_path).headline
+    assert [(row["power_mW"], row["status"]) for row in s["rows"] if row["status"] != "touchdown"] == \
+        [(0.0, "ok"), (20.0, "ok")]
+    (td,) = s["touchdown"]
+    assert td["touchdown_power_mW"] is None and td["termination"].startswith("failed: ")
+    assert "maximum power 30 mW" in td["termination"]
+
+
 def test_ambient_sweep_on_failure(tmp_path):
     doc = {"workflow": "ambient-sweep", "case": "builtin:femto-tfc", "overrides": dict(COARSE),
            "ambient_sweep": {"ambient_temperatures_C": [25.0], "powers_mW": [20.0, 40.0]}}
