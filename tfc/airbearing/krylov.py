@@ -182,3 +182,22 @@ class RecycledGMRES:
                 break
         y = np.linalg.solve(np.triu(H[:k, :k]), g[:k])
         return y @ Z[:k]
+
+
+#: Arnoldi vectors of :func:`stale_lu_gmres`: more preconditioned iterations than this and a new
+#: factorization is cheaper (at 193² an LU costs ≈ 25 back-substitutions).
+STALE_LU_RESTART = 12
+
+
+def stale_lu_gmres(A, b: np.ndarray, psolve: Callable[[np.ndarray], np.ndarray], *, rtol: float,
+                   restart: int = STALE_LU_RESTART) -> np.ndarray | None:
+    """``A x = b`` by one cycle of right-preconditioned GMRES with ``psolve`` (the LU of an earlier,
+    nearby Jacobian) to :math:`\\|b - Ax\\|_2 \\le` ``rtol`` :math:`\\|b\\|_2`, judged on the true
+    residual; ``None`` when ``restart`` preconditioned iterations do not reach it (the caller
+    factorizes instead). The static Newton of the coupled TFC loop (:mod:`tfc.airbearing.steady`)
+    carries its last LU from one coupling iteration to the next this way, as the transient solver
+    carries its LU from step to step."""
+    x, ok = RecycledGMRES(keep=0, restart=restart).solve(A, b, psolve, rtol=rtol, max_cycles=1)
+    if not ok or not np.all(np.isfinite(x)):
+        return None
+    return x

@@ -48,6 +48,7 @@ import scipy.sparse.linalg as spla
 from ..errors import ConvergenceError, CrashError
 from ..ordering import tensor_nested_dissection
 from .flow_factors import KN_FACTOR, FlowFactor
+from .krylov import stale_lu_gmres
 
 log = logging.getLogger(__name__)
 
@@ -357,7 +358,7 @@ class FluxNetwork:
 
 def newton_pressure(network: FluxNetwork, flux_fn, P0: np.ndarray, *, tol: float = 1e-10,
                     max_iter: int = 100, what: str = "Reynolds pressure solve",
-                    chord_ratio: float = 0.0) -> tuple[np.ndarray, NewtonInfo, object]:
+                    chord_ratio: float = 0.0, preconditioner=None) -> tuple[np.ndarray, NewtonInfo, object]:
     """Damped Newton for ``R(P) = 0`` with positivity of P (spec §6.5).
 
     ``flux_fn(PL, PR) -> FaceFluxes``. Convergence: :math:`\\max|R| \\le tol\\cdot s` with
@@ -372,6 +373,11 @@ def newton_pressure(network: FluxNetwork, flux_fn, P0: np.ndarray, *, tol: float
     ``chord_ratio = 0`` (default) gives plain Newton: with 0.25 the static attitude solve takes
     11 instead of 14 LUs, but the rpm continuation through the adhesion hysteresis loop
     (tests/contact_static) then follows another path and fails, so it is not yet the default.
+    ``preconditioner`` (the LU of a nearby Jacobian, e.g. the last one of the previous coupling
+    iteration): the Newton systems are solved by GMRES preconditioned with it
+    (:func:`~tfc.airbearing.krylov.stale_lu_gmres`, to :data:`STALE_LU_RTOL` of ‖R‖₂) instead of a
+    new factorization each; where GMRES does not converge in its few iterations, the Jacobian is
+    factorized and the iteration goes on as plain Newton. The converged P is the same to ``tol``.
     Returns (P, info, LU) with the LU factorization of the
     Jacobian at the last factorized iterate (for sensitivities; ``info.lu_current`` False when
     chord steps followed it, so that exact sensitivities need a new factorization);
@@ -379,13 +385,14 @@ def newton_pressure(network: FluxNetwork, flux_fn, P0: np.ndarray, *, tol: float
     """
     P = np.array(P0, dtype=float)
     history: list[float] = []
-    lu = None
+    lu = preconditioner
     ff = flux_fn(*network.gather(P))
     R = network.residual(ff.F)
     scale = max(float(np.max(np.abs(ff.F * network.length))), 1e-300)
     rn = float(np.linalg.norm(R))
     nfac = 0
-    chord = stale = False
+    chord = False
+    stale = preconditioner is not None
     for it in range(1, max_iter + 1):
         rmax = float(np.max(np.abs(R))) / scale if R.size else 0.0
         history.append(rmax)
@@ -405,16 +412,23 @@ def newton_pressure(network: FluxNetwork, flux_fn, P0: np.ndarray, *, tol: float
                     stale = True
                     continue
             chord = False  # poor contraction: refactorize at the current iterate
-        lu = None  # release the previous factorization first: one LU alive at a time (memory)
         J = network.jacobian(ff)
         ff = ffn = None  # the line search replaces them: their face arrays go before the factorization (memory)
-        lu = factorize(J, what, history, network.order, solver=network.linear_solver)
-        del J
-        nfac += 1
-        stale = False
-        if rmax <= tol:
-            return P, NewtonInfo(it - 1, rmax, history, nfac), lu
-        dP = lu.solve(-R)
+        dP = None
+        if preconditioner is not None:
+            dP = stale_lu_gmres(J, -R, preconditioner.solve, rtol=STALE_LU_RTOL)
+            if dP is None:   # the carried LU is too far from this Jacobian: factorize from now on
+                preconditioner = None
+        if dP is None:
+            lu = None  # release the previous factorization first: one LU alive at a time (memory)
+            lu = factorize(J, what, history, network.order, solver=network.linear_solver)
+            del J
+            nfac += 1
+            stale = False
+            if rmax <= tol:
+                return P, NewtonInfo(it - 1, rmax, history, nfac), lu
+            dP = lu.solve(-R)
+        J = None
         if not np.all(np.isfinite(dP)):
             raise ConvergenceError(what, history, "non-finite Newton step")
         neg = dP < 0
@@ -451,6 +465,12 @@ def newton_pressure(network: FluxNetwork, flux_fn, P0: np.ndarray, *, tol: float
                 return P, NewtonInfo(it, rmax, history, nfac, not stale), lu
             raise ConvergenceError(what, history, "Newton stagnated")
     raise ConvergenceError(what, history, f"no convergence in {max_iter} Newton iterations")
+
+
+#: relative residual ‖J δP + R‖₂/‖R‖₂ of the GMRES Newton steps on a carried LU
+#: (:func:`newton_pressure`'s ``preconditioner``): the iteration stays superlinear down to the
+#: pressure tolerances of the attitude solve (1e-7 of the largest face flux)
+STALE_LU_RTOL = 1e-4
 
 
 #: Largest box of grid unknowns the nested dissection leaves in grid order: on the 191² interior

@@ -108,6 +108,11 @@ class StaticAirBearing:
         self.model = get_slip_model(slip_model) if isinstance(slip_model, str) else slip_model
         self.slip_model_name = self.model.name
         self.tol, self.max_newton = float(tol), int(max_newton)
+        #: keep the last attitude solve's LU as the preconditioner of the next one's Newton
+        #: systems (:meth:`solve_attitude`; the coupled TFC loop turns it on: its successive
+        #: solves differ by a small protrusion change). Off: every solve stands alone.
+        self.carry_factorization = False
+        self._carried = None
         if face_model not in FACE_MODELS:
             raise ValueError(f"face_model must be one of {FACE_MODELS}, got {face_model!r}")
         self.face_model = face_model
@@ -351,10 +356,12 @@ class StaticAirBearing:
 
     def solve_pressure(self, attitude: Attitude, added_height: np.ndarray | None = None,
                        p_init: np.ndarray | None = None, history: list | None = None,
-                       tol: float | None = None) -> PressureSolution:
+                       tol: float | None = None, preconditioner=None) -> PressureSolution:
         """Steady pressure (Pa) for a given attitude; Newton from ``p_init`` (Pa, nodes) or ambient.
 
-        ``tol`` overrides the solver's Newton tolerance (looser inside early attitude iterations).
+        ``tol`` overrides the solver's Newton tolerance (looser inside early attitude iterations);
+        ``preconditioner``, the LU of a nearby Jacobian, solves the Newton systems by GMRES
+        (:func:`~tfc.airbearing.reynolds.newton_pressure`).
         Raises CrashError if the spacing is ≤ 0 anywhere, ConvergenceError if Newton fails.
         """
         h = self.spacing(attitude, added_height)
@@ -371,7 +378,8 @@ class StaticAirBearing:
         else:
             P0 = np.maximum(np.asarray(p_init, float)[1:-1, 1:-1].ravel() / self.cond.p0, 1e-3)
         P, info, lu = newton_pressure(self.net, self.flux_function(hf), P0, tol=self.tol if tol is None else tol,
-                                      max_iter=self.max_newton, what="Reynolds pressure solve")
+                                      max_iter=self.max_newton, what="Reynolds pressure solve",
+                                      preconditioner=preconditioner)
         p = np.full(self.grid.shape, self.cond.p0)
         p[1:-1, 1:-1] = P.reshape(self.grid.nx - 2, self.grid.ny - 2) * self.cond.p0
         return PressureSolution(attitude, p, h, info, P, lu, None, hf)
@@ -485,8 +493,14 @@ class StaticAirBearing:
         hist: list[dict] = []
         newton_total = 0
 
-        def evaluate(qv, pinit, ptol=None):
-            s = self.solve_pressure(Attitude(*qv), added_height, pinit, history=hist, tol=ptol)
+        # the last solve's LU preconditions this one's first pressure solve and bordered Newton when
+        # this one is warm-started (from a nearby pressure; a cold start stands alone)
+        carried = self._carried if p_init is not None else None
+        self._carried = None
+
+        def evaluate(qv, pinit, ptol=None, preconditioner=None):
+            s = self.solve_pressure(Attitude(*qv), added_height, pinit, history=hist, tol=ptol,
+                                    preconditioner=preconditioner)
             f = self.forces(s.p, xp, yp)
             tp, tr, _, _ = susp.torques(qv[1], qv[2])
             e = (f + np.array([-F0, tp, tr])) / scale
@@ -495,7 +509,7 @@ class StaticAirBearing:
             return s, f, e
 
         ptol = min(self.tol, 1e-2 * tol)   # pressure accuracy well below the attitude tolerance
-        sol, f, e = evaluate(q, p_init, ptol)
+        sol, f, e = evaluate(q, p_init, ptol, carried)
         newton_total += sol.info.iterations
         tried = False
         crash = CrashWatch(crash_patience)
@@ -512,7 +526,8 @@ class StaticAirBearing:
                     try:
                         qb, solb, Kb, itb, nb = self._bordered_newton(
                             q, sol, susp, xp, yp, scale, added_height, tol, ptol, max_iterations - it, hist,
-                            crash_patience)
+                            crash_patience, carried)
+                        self._keep_factorization(solb)
                         wall = time.perf_counter() - t0
                         return build_result(self, solb, susp, Kb, hist, it + itb, newton_total + nb, wall,
                                             added_height)
@@ -526,8 +541,10 @@ class StaticAirBearing:
                     newton_total += sol.info.iterations
                     res = float(np.sum(np.abs(e)))
                     hist[-1]["residual"] = res
-                if res < tol and not sol.info.lu_current:
-                    sol.lu = None  # after chord steps: the reported stiffness from a fresh Jacobian
+                if not sol.info.lu_current and (res < tol or sol.lu is carried):
+                    # after chord steps: the reported stiffness from a fresh Jacobian; the attitude
+                    # steps from the carried LU's Jacobian neither
+                    sol.lu = None
                 K = self.attitude_sensitivity(sol, xp, yp, added_height)
                 if res < tol:
                     break
@@ -571,11 +588,17 @@ class StaticAirBearing:
                     raise ConvergenceError("static attitude", hist, "pressure solves failed along the step")
                 _, q, sol, f, e = best
                 hnode = self.spacing(Attitude(*q), added_height)
+        self._keep_factorization(sol)
         wall = time.perf_counter() - t0
         return build_result(self, sol, susp, K, hist, it, newton_total, wall, added_height)
 
+    def _keep_factorization(self, sol: PressureSolution) -> None:
+        """Carry the converged solve's LU (that of its stiffness) to the next solve."""
+        if self.carry_factorization and self.net.linear_solver == "lu":
+            self._carried = sol.lu
+
     def _bordered_newton(self, q, sol, susp, xp, yp, scale, added_height, tol, ptol, max_iterations,
-                         hist, crash_patience):
+                         hist, crash_patience, carried=None):
         r"""Full Newton on (P, h_TEC, θ, φ) with the bordered Jacobian (spec §6.6).
 
         .. math::
@@ -587,6 +610,11 @@ class StaticAirBearing:
         with C = ∂R/∂q (analytic face derivatives), G = ∂E/∂P (force/moment quadrature, plus the
         shear moment's ∂T^s/∂P), H = ∂E/∂q at fixed P (suspension stiffness, the shear moment's
         ∂T^s/∂q, :class:`~tfc.airbearing.shear.ShearMoment`); one LU of J and four back-substitutions per iteration.
+        With ``carried``, the LU of a nearby Jacobian (the previous coupling iteration's), each
+        Newton system is solved instead by GMRES preconditioned with the same block elimination
+        on the carried LU (:func:`_bordered_step_gmres`), and J is factorized only where that does
+        not converge (then for the remaining iterations) and once at the converged point, for
+        the stiffness.
         Globalized by the positivity and spacing step limits and a backtracking line search on
         max|R|/s + Σ|E|. Returns (q, PressureSolution, K, iterations, factorizations).
         """
@@ -624,7 +652,11 @@ class StaticAirBearing:
         hf, ff, R, E = state(P, q)
         sR = max(float(np.max(np.abs(ff.F * self.net.length))), 1e-300)
         lu = sol.lu
+        lu_exact = sol.info.lu_current   # the LU is of J at (or a tolerance from) an iterate
+        if carried is not None and lu is not None:   # the pressure solve's LU is the newer one
+            carried = lu
         nfac = 0
+        block = None
         crash = CrashWatch(crash_patience)
         res0 = float(np.sum(np.abs(E)))
         for it in range(max_iterations + 1):
@@ -639,29 +671,15 @@ class StaticAirBearing:
             if res < tol and rp <= ptol:
                 p = full(P)
                 att = Attitude(*q)
-                sol = PressureSolution(att, p, self.spacing(att, added_height), NewtonInfo(it, rp, []), P, lu,
-                                       None, hf)
+                sol = PressureSolution(att, p, self.spacing(att, added_height), NewtonInfo(it, rp, []), P,
+                                       lu if lu_exact else None, None, hf)
                 K = self.attitude_sensitivity(sol, xp, yp, added_height)
                 return q, sol, K, it, nfac
             if it == max_iterations:
                 raise ConvergenceError("static attitude", hist,
                                        f"residual {res:.3e} > tolerance {tol:.1e} (bordered Newton)")
-            # the first iteration is at the pressure solve's converged P: its last factorization, at an
-            # iterate O(tolerance) away, is the Jacobian there, to round-off
-            reuse = it == 0 and lu is not None and sol.info.lu_current
-            if not reuse:
-                lu = sol.lu = None  # one LU alive at a time (the caller refactorizes if it resumes)
             if ff.dF_dq is None and ff.dF_dh.size == 0:  # an accepted trial: its derivatives now (same values)
                 ff = self.flux_function(hf, want_dh=True)(*self.net.gather(P))
-            J = None if reuse else self.net.jacobian(ff)
-            C = self.net.sensitivity(ff, self.face_basis)
-            ff = None  # face fluxes and their attitude derivatives: no longer needed (memory)
-            if not reuse:
-                lu = factorize(J, "bordered Newton", hist, self.net.order, solver=self.net.linear_solver)
-                nfac += 1
-            del J
-            u0 = lu.solve(-R)
-            V = lu.solve(C)
             _, _, dtp, dtr = susp.torques(q[1], q[2])
             Gq, H = G, np.diag([0.0, dtp, dtr]) / scale
             if self.pivot_height:  # the shear moment's exact derivatives keep the Newton quadratic
@@ -669,12 +687,45 @@ class StaticAirBearing:
                 Gq, H = G.copy(), H.copy()
                 Gq[1:] += gP / scale[1:, None]
                 H[1:] += gq / scale[1:, None]
-            S = H - Gq @ V
-            try:
-                dq = np.linalg.solve(S, -E - Gq @ u0)
-            except np.linalg.LinAlgError as exc:
-                raise ConvergenceError("static attitude (bordered)", hist, "singular Schur complement") from exc
-            dP = u0 - V @ dq
+            step = None
+            if carried is not None:
+                J = self.net.jacobian(ff)
+                C = self.net.sensitivity(ff, self.face_basis)
+                if block is None:   # the preconditioner's C and Schur complement, kept for the solve
+                    block = _carried_block(carried, C, Gq, H)
+                step = None if block is None else _bordered_step_gmres(J, C, Gq, H, R, E, sR, carried, block)
+                del J
+                if step is None:
+                    log.debug("static attitude (bordered) it %d: GMRES on the carried LU did not converge; "
+                              "factorizing", it)
+                    carried = None
+                else:
+                    lu, lu_exact = carried, False
+            if step is not None:
+                dP, dq = step
+                ff = None
+            else:
+                # the first iteration is at the pressure solve's converged P: its last factorization, at
+                # an iterate O(tolerance) away, is the Jacobian there, to round-off
+                reuse = it == 0 and lu is not None and lu_exact
+                if not reuse:
+                    lu = sol.lu = None  # one LU alive at a time (the caller refactorizes if it resumes)
+                J = None if reuse else self.net.jacobian(ff)
+                C = self.net.sensitivity(ff, self.face_basis)
+                ff = None  # face fluxes and their attitude derivatives: no longer needed (memory)
+                if not reuse:
+                    lu = factorize(J, "bordered Newton", hist, self.net.order, solver=self.net.linear_solver)
+                    lu_exact = True
+                    nfac += 1
+                del J
+                u0 = lu.solve(-R)
+                V = lu.solve(C)
+                S = H - Gq @ V
+                try:
+                    dq = np.linalg.solve(S, -E - Gq @ u0)
+                except np.linalg.LinAlgError as exc:
+                    raise ConvergenceError("static attitude (bordered)", hist, "singular Schur complement") from exc
+                dP = u0 - V @ dq
             alpha = 1.0
             neg = dP < 0
             if neg.any():
@@ -705,3 +756,52 @@ class StaticAirBearing:
                 raise ConvergenceError("static attitude (bordered)", hist, "no decrease along the Newton step")
             _, P, q, (hf, ff, R, E) = best
             best = st = None
+
+
+def _carried_block(lu, C: np.ndarray, Gq: np.ndarray, H: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """:math:`(\\tilde V, \\tilde S) = (M^{-1}C, H - G M^{-1}C)` of :func:`_bordered_step_gmres`'s
+    preconditioner (three back-substitutions; kept for the iterations of one attitude solve, where C
+    changes little: it preconditions, the Krylov iteration uses the current C); None if singular."""
+    Vt = lu.solve(C)
+    S = H - Gq @ Vt
+    if not np.all(np.isfinite(S)) or abs(np.linalg.det(S)) == 0.0:
+        return None
+    return Vt, S
+
+
+def _bordered_step_gmres(J, C: np.ndarray, Gq: np.ndarray, H: np.ndarray, R: np.ndarray, E: np.ndarray,
+                         sR: float, lu, block: tuple[np.ndarray, np.ndarray]
+                         ) -> tuple[np.ndarray, np.ndarray] | None:
+    r"""Newton step (δP, δq) of the bordered system of :meth:`StaticAirBearing._bordered_newton`
+    by GMRES (:func:`~tfc.airbearing.krylov.stale_lu_gmres`) on the scaled system
+
+    .. math::
+        \begin{pmatrix} J/s_R & C/s_R \\ G & H \end{pmatrix}
+        \begin{pmatrix} \delta P \\ \delta q \end{pmatrix} = -\begin{pmatrix} R/s_R \\ E \end{pmatrix}
+
+    (both blocks of the residual dimensionless, as in the merit function), right-preconditioned
+    by the block elimination with the carried LU M of a nearby Jacobian in the place of J:
+    :math:`\tilde V = M^{-1}C`, :math:`\tilde S = H - G\tilde V`, and per application one
+    back-substitution, :math:`y = M^{-1}(s_R r_P)`, :math:`z_q = \tilde S^{-1}(r_q - G y)`,
+    :math:`z_P = y - \tilde V z_q` (``block`` = :math:`(\tilde V, \tilde S)`,
+    :func:`_carried_block`). ``None`` when GMRES does not converge (the caller factorizes J)."""
+    from .krylov import stale_lu_gmres
+    from .reynolds import STALE_LU_RTOL
+
+    n = J.shape[0]
+    Vt, S = block
+
+    class Bordered:
+        def __matmul__(self, z):
+            zP, zq = z[:n], z[n:]
+            return np.concatenate([(J @ zP + C @ zq) / sR, Gq @ zP + H @ zq])
+
+    def psolve(r):
+        y = lu.solve(sR * r[:n])
+        zq = np.linalg.solve(S, r[n:] - Gq @ y)
+        return np.concatenate([y - Vt @ zq, zq])
+
+    x = stale_lu_gmres(Bordered(), -np.concatenate([R / sR, E]), psolve, rtol=STALE_LU_RTOL)
+    if x is None:
+        return None
+    return x[:n], x[n:]

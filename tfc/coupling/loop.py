@@ -140,6 +140,9 @@ class CoupledTFC:
         self.grid, first = problem_grid(pb)
         self._start = warm_start(self.grid, first)
         self.airbearing = make_air_bearing(pb, self.grid)
+        # successive attitude solves of the loop differ by a small protrusion change: each one's
+        # Newton systems are solved by GMRES on the last one's LU (issue 18)
+        self.airbearing.carry_factorization = True
         self.contact_aware = interface_active(pb.interface)
         self.suspension = SuspensionLoad.from_obj(case.suspension)
         self.air = air
@@ -167,9 +170,11 @@ class CoupledTFC:
         """The same loop whose solves leave this one's solver caches alone (and see none of the
         later solves of this one): the FE body's copy from ``body.detached()`` where it has one
         (meshes, operators and factors shared, the caches a solve updates copied); the
-        air-bearing operator keeps no state between solves. Independent companion solves
+        air bearing's copy starts without the carried LU of this one's last solve. Independent companion solves
         (:func:`tfc.coupling.companions.run_independent`) give the same numbers in any order."""
         new = copy.copy(self)
+        new.airbearing = copy.copy(self.airbearing)
+        new.airbearing._carried = None   # no LU of this loop's solves: the same numbers in any order
         if hasattr(self.body, "detached"):
             new.body = self.body.detached()
         return new
