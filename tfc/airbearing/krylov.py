@@ -190,14 +190,16 @@ STALE_LU_RESTART = 12
 
 
 def stale_lu_gmres(A, b: np.ndarray, psolve: Callable[[np.ndarray], np.ndarray], *, rtol: float,
-                   restart: int = STALE_LU_RESTART) -> np.ndarray | None:
+                   restart: int | None = None) -> np.ndarray | None:
     """``A x = b`` by one cycle of right-preconditioned GMRES with ``psolve`` (the LU of an earlier,
     nearby Jacobian) to :math:`\\|b - Ax\\|_2 \\le` ``rtol`` :math:`\\|b\\|_2`, judged on the true
-    residual; ``None`` when ``restart`` preconditioned iterations do not reach it (the caller
+    residual; ``None`` when ``restart`` (default :data:`STALE_LU_RESTART`) preconditioned
+    iterations do not reach it (the caller
     factorizes instead). The static Newton of the coupled TFC loop (:mod:`tfc.airbearing.steady`)
     carries its last LU from one coupling iteration to the next this way, as the transient solver
     carries its LU from step to step."""
-    x, ok = RecycledGMRES(keep=0, restart=restart).solve(A, b, psolve, rtol=rtol, max_cycles=1)
+    m = STALE_LU_RESTART if restart is None else int(restart)
+    x, ok = RecycledGMRES(keep=0, restart=m).solve(A, b, psolve, rtol=rtol, max_cycles=1)
     if not ok or not np.all(np.isfinite(x)):
         return None
     return x

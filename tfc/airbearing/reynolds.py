@@ -468,8 +468,10 @@ def newton_pressure(network: FluxNetwork, flux_fn, P0: np.ndarray, *, tol: float
 
 
 #: relative residual ‖J δP + R‖₂/‖R‖₂ of the GMRES Newton steps on a carried LU
-#: (:func:`newton_pressure`'s ``preconditioner``): the iteration stays superlinear down to the
-#: pressure tolerances of the attitude solve (1e-7 of the largest face flux)
+#: (:func:`newton_pressure`'s ``preconditioner``, the bordered Newton's too): each step contracts
+#: the residual ten-thousandfold, so the warm-started solves of the coupled loop still converge in
+#: their two or three Newton steps (benchmarks/static_carried_lu.py, 193², 0-30 mW: 31 → 11 LUs,
+#: FH within 1e-10 nm of plain Newton; 1e-3: the same LUs, 7 % less CPU, FH within 4e-9 nm)
 STALE_LU_RTOL = 1e-4
 
 

@@ -482,6 +482,12 @@ class StaticAirBearing:
         that the minimum spacing shrinks by at most 70 % per iteration; when the full Newton step
         would put the spacing ≤ 0 in ``crash_patience`` consecutive iterations while the minimum
         spacing fell tenfold, the slider is driven into the disk and CrashError is raised; no convergence in ``max_iterations`` raises ConvergenceError (with history).
+
+        With :attr:`carry_factorization` (the coupled TFC loop), a warm-started solve (``p_init``
+        given) solves its first pressure Newton and its bordered Newton systems by GMRES on the
+        LU the previous solve ended with, and factorizes where that does not converge and once at
+        the converged point (the stiffness, and the LU carried to the next solve): at 193² about
+        one LU per solve instead of four, the same attitude to the Newton tolerances.
         """
         from .results import build_result
 
