@@ -65,6 +65,11 @@ class Attitude:
     def as_tuple(self) -> tuple[float, float, float]:
         return (self.h_tec, self.pitch, self.roll)
 
+    def plane(self, x, y, length: float, width: float):
+        """The attitude's plane :math:`h_{TEC} + \\theta (L - x) + \\varphi (W/2 - y)` (m) at ``x, y``
+        (m; scalars or arrays) of a slider ``length`` × ``width`` (m), before recess and protrusion."""
+        return self.h_tec + self.pitch * (length - x) + self.roll * (0.5 * width - y)
+
 
 @dataclass(frozen=True)
 class SuspensionLoad:

@@ -107,7 +107,7 @@ def build_result(ab, sol, susp, K, hist, iterations, newton_total, wall, added_h
     pois = list(getattr(ab.slider, "points_of_interest", []) or [])
     poi_fh = []
     for poi in pois:
-        hp = (att.h_tec + att.pitch * (ab.L - poi.x) + att.roll * (0.5 * ab.W - poi.y)
+        hp = (att.plane(poi.x, poi.y, ab.L, ab.W)
               + float(np.asarray(ab.slider.surface_offset(np.array([poi.x]), np.array([poi.y]))).ravel()[0]))
         if added_height is not None:
             hp -= float(g.interpolate(added_height, poi.x, poi.y))

@@ -295,8 +295,7 @@ class StaticAirBearing:
 
     def spacing(self, attitude: Attitude, added_height: np.ndarray | None = None) -> np.ndarray:
         """Node spacing :math:`h = h_{TEC} + \\theta(L-x) + \\varphi(W/2-y) + s - a` (m), (nx, ny)."""
-        h = (attitude.h_tec + attitude.pitch * (self.L - self.X) + attitude.roll * (0.5 * self.W - self.Y)
-             + self.offset)
+        h = attitude.plane(self.X, self.Y, self.L, self.W) + self.offset
         if added_height is not None:
             h = h - np.asarray(added_height, dtype=float)
         return h
@@ -778,8 +777,10 @@ def _carried_block(lu, C: np.ndarray, Gq: np.ndarray, H: np.ndarray) -> tuple[np
 def _bordered_step_gmres(J, C: np.ndarray, Gq: np.ndarray, H: np.ndarray, R: np.ndarray, E: np.ndarray,
                          sR: float, lu, block: tuple[np.ndarray, np.ndarray]
                          ) -> tuple[np.ndarray, np.ndarray] | None:
-    r"""Newton step (δP, δq) of the bordered system of :meth:`StaticAirBearing._bordered_newton`
-    by GMRES (:func:`~tfc.airbearing.krylov.stale_lu_gmres`) on the scaled system
+    r"""Newton step (δP, δq) of the bordered system by GMRES with a carried LU.
+
+    The bordered system of :meth:`StaticAirBearing._bordered_newton`, solved by GMRES
+    (:func:`~tfc.airbearing.krylov.stale_lu_gmres`) on its scaled form
 
     .. math::
         \begin{pmatrix} J/s_R & C/s_R \\ G & H \end{pmatrix}

@@ -26,6 +26,8 @@ from dataclasses import replace
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
+from tfc.airbearing.conditions import Attitude
+
 
 def surface_spacings(static, slider, body_solution, protrusion, relative: bool):
     """The static result with its spacings taken on the continuous surface (module docstring).
@@ -58,7 +60,7 @@ def surface_spacings(static, slider, body_solution, protrusion, relative: bool):
     delta_fe = np.asarray(body_solution.abs_protrusion, float) - shift
 
     def plane(x, y):
-        return s.fh + s.pitch * (L - x) + s.roll * (0.5 * W - y)
+        return Attitude(s.fh, s.pitch, s.roll).plane(x, y, L, W)
 
     # FE ABS nodes on the slider's outline (the body may be a little larger than the rail outline)
     xs = bm.x[(bm.x >= 0.0) & (bm.x <= L)]

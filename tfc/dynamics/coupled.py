@@ -288,7 +288,7 @@ class CoupledSlider:
         (:func:`tfc.airbearing.results.build_result`), so that a run on a flat disk starts at, and
         stays at, the static transducer FH on any grid."""
         xt, yt = self.transducer
-        h = att.h_tec + att.pitch * (self.ab.L - xt) + att.roll * (0.5 * self.ab.W - yt) + self._s_transducer
+        h = att.plane(xt, yt, self.ab.L, self.ab.W) + self._s_transducer
         if added is not None:
             h -= float(self.grid.interpolate(added, xt, yt))
         return float(h)
