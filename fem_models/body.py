@@ -573,11 +573,18 @@ BODY_MODELS.add("pico-tfc", _builtin("pico-tfc", 1.25e-3, 1.00e-3, 0.30e-3,
                         "gap), wider block, 0.1x30x8 µm heater (the larger body's cooler heater: 30x8 keeps it in the "
                         "sourced range)",
                 citation="spec §12.7, §13; docs/fem.md")
-BODY_MODELS.add("femto-mtp", _builtin("femto-mtp", 0.85e-3, 0.70e-3, 0.23e-3,
-                                      {**_ON_DOME, **_READ_GAP, "heater_width_um": 16.0,
-                                       "heater_height_um": 14.0}),
-                summary="femto slider for micro-trailing-pad designs: the femto stack with a narrower, "
-                        "taller heater (16x14 µm) for the narrow pad, 0.1 µm read gap",
+#: femto-mtp: the femto stack with a 1.0 µm NiFe pole (the calibrated femto-cml's) and a 24 × 12 µm
+#: heater. With femto-tfc's 1.5 µm pole and a 16 × 14 µm heater the trailing edge of the pole,
+#: 1.55 µm behind the transducer, was the closest point of the continuous surface near touch-down
+#: (transducer − minimum 0.42 nm at 140 mW on 33², 0.34 nm on 49²; ≤ 0.3 required, issue #12 item
+#: 5) and the heater ran 0.99 K/mW at 20 mW, the edge of the sourced 0.5–1.0: the thinner pole puts
+#: its ridge's edge 1.05 µm behind the transducer (less pitch, less NiFe), the wider, lower heater
+#: (its top 18 µm from the ABS, not 20) peaks the dome nearer the ABS and runs cooler — 0.21 /
+#: 0.15 nm, 0.87 K/mW at 20 mW (docs/fem.md, "Built-in bodies").
+_MTP = {"pole_thickness_um": 1.0, "heater_width_um": 24.0, "heater_height_um": 12.0}
+BODY_MODELS.add("femto-mtp", _builtin("femto-mtp", 0.85e-3, 0.70e-3, 0.23e-3, {**_ON_DOME, **_READ_GAP, **_MTP}),
+                summary="femto slider for micro-trailing-pad designs: the femto stack (0.1 µm read gap) with a "
+                        "1.0 µm NiFe pole and a narrower 0.1x24x12 µm heater for the 100 µm pad",
                 citation="spec §13, §12.8 (RECON parameter set); docs/fem.md")
 BODY_MODELS.add("femto-tfc-detailed", _builtin("femto-tfc-detailed", 0.85e-3, 0.70e-3, 0.23e-3,
                                                {"detailed": True, "overcoat_thickness_um": 25.0,

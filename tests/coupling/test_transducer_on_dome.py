@@ -129,7 +129,7 @@ def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power
     flying protrusion efficiency in 0.1–0.3 nm/mW (published 0.1–0.2, the ANSYS example 0.166;
     the FE body at sub-nanometre spacing runs slightly above) and the heater's rise in the sourced
     0.5–1.0 K/mW (docs/fem.md, "Published ranges"; see HEATER_RISE_K_PER_MW). Measured:
-    0.138 / 0.155 / 0.128 nm/mW, 0.70 / 0.90 / 0.70 K/mW (femto-tfc at 110 mW, femto-mtp at 140,
+    0.138 / 0.149 / 0.128 nm/mW, 0.70 / 0.78 / 0.70 K/mW (femto-tfc at 110 mW, femto-mtp at 140,
     pico-tfc at 120; the calibrated femto-cml's heater runs 0.74–0.87 K/mW, docs/fem.md)."""
     from tfc.coupling.continuation import PowerPath
 
@@ -145,15 +145,10 @@ def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power
     # the transducer on the dome of the continuous surface too (the quick start's spacing_on =
     # "surface": the minimum over the FE ABS nodes, not the air-bearing nodes): the 0.1 µm read gap
     # of every re-laid body (the 3 µm gap left pico-tfc and femto-mtp 0.51-0.85 nm above a NiFe ridge)
+    # (femto-mtp's 1.0 µm pole and 24 x 12 µm heater: 0.21 nm, its closest point the pole's trailing
+    # edge 1.05 µm behind the transducer; with femto-tfc's 1.5 µm pole and a 16 x 14 µm heater 0.42 nm)
     gap = min_spacing_location(pt)["transducer_minus_min_spacing_nm"]
-    assert -0.05 <= gap <= SURFACE_GAP_NM.get(name, 0.3), gap
-
-
-#: transducer - minimum spacing of the continuous surface near touch-down allowed where the 0.3 nm
-#: of issue #12 item 5 is not met yet: femto-mtp's closest point is the trailing edge of its NiFe
-#: pole, 1.55 µm behind the transducer (0.42 nm at 140 mW on 33²/0.4, 0.34 nm on 49²/0.5; 0.51-0.85
-#: nm with the 3 µm gap); open (docs/fem.md, "What remains")
-SURFACE_GAP_NM = {"femto-mtp": 0.45}
+    assert -0.05 <= gap <= 0.3, gap
 
 
 def _fe_node_spacing_gap(body_overrides, pitch=110e-6, power_mW=50.0, htc=1e6):

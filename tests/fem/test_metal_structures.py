@@ -27,9 +27,10 @@ def test_realistic_bodies_carry_nife_and_cu_with_sources(name):
     assert shield.lo[0] >= w.lo[0] - 1e-12 and pole.hi[0] <= w.hi[0] + 1e-12
     assert shield.lo[2] == pole.lo[2] == 0.0 and np.isclose(shield.hi[2], w.hi[2])
     # 1.5 µm NiFe either side of a gap centred on the transducer: the re-laid built-ins' 0.1 µm
-    # read gap, the transducer between the metal layers (fem_models.body._READ_GAP); femto-cml its
-    # calibrated 2.0 / 1.0 µm either side of 3 µm (tfc/builtin/bodies/femto-cml.toml)
-    ts, tp = (2.0e-6, 1.0e-6) if name == "femto-cml" else (1.5e-6, 1.5e-6)
+    # read gap, the transducer between the metal layers (fem_models.body._READ_GAP), femto-mtp's pole
+    # 1.0 µm (fem_models.body._MTP); femto-cml its calibrated 2.0 / 1.0 µm either side of 3 µm
+    # (tfc/builtin/bodies/femto-cml.toml)
+    ts, tp = {"femto-cml": (2.0e-6, 1.0e-6), "femto-mtp": (1.5e-6, 1.0e-6)}.get(name, (1.5e-6, 1.5e-6))
     assert np.isclose(shield.hi[0] - shield.lo[0], ts) and np.isclose(pole.hi[0] - pole.lo[0], tp)
     assert np.isclose(pole.lo[0] - shield.hi[0], 3e-6 if name == "femto-cml" else 0.1e-6)
     assert np.isclose(0.5 * (pole.lo[0] + shield.hi[0]), body.transducer[0])
