@@ -486,9 +486,9 @@ def _detailed_transducer(x0: float, x1: float, y0: float, y1: float, height: flo
     """Detailed transducer inside the writer-block envelope (layout along x, leading → trailing).
 
     A perpendicular head in fractions of the envelope length: bottom shield S1 (NiFe) 20 %, read
-    gap (alumina, holds the reader) 5 %, top shield S2 (NiFe) 20 %, reader–writer separation
-    (alumina) 10 % around the envelope centre — where ``femto-tfc-detailed`` puts the heater film,
-    against the return pole —, return pole (NiFe) 15 %, coil layer 20 %
+    gap (alumina, holds the reader; where ``femto-tfc-detailed`` puts the heater film) 5 %, top
+    shield S2 (NiFe) 20 %, reader–writer separation (alumina) 10 % around the envelope centre,
+    return pole (NiFe) 15 %, coil layer 20 %
     (photoresist insulation from 20 % of the height, holding a Cu coil in its ABS-remote part)
     and main pole 10 % (NiFe, half the envelope width). Every layer except the insulation and
     coil reaches from the ABS up to the envelope height. Proportions follow published
@@ -586,16 +586,25 @@ BODY_MODELS.add("femto-mtp", _builtin("femto-mtp", 0.85e-3, 0.70e-3, 0.23e-3, {*
                 summary="femto slider for micro-trailing-pad designs: the femto stack (0.1 µm read gap) with a "
                         "1.0 µm NiFe pole and a narrower 0.1x24x12 µm heater for the 100 µm pad",
                 citation="spec §13, §12.8 (RECON parameter set); docs/fem.md")
+#: femto-tfc-detailed: femto-tfc's cure for the heater rise (issue #12 item 5) on the detailed stack —
+#: a 20 µm film, so that the 10 µm stack centred 15 µm from the trailing edge stands on the AlTiC
+#: (its bottom shield S1 on the substrate), and the heater in the read gap between the NiFe shields
+#: (its centre 0.225 of the stack length from the leading face: 2.75 µm ahead of the transducer),
+#: so that its heat reaches the AlTiC through 0.2 µm of alumina and the shield. Against the return
+#: pole in the reader-writer separation (the 1 µm alumina separation, the read gap and, in a 25 µm
+#: film, 5 µm more alumina between it and the AlTiC) it ran 1.77 / 1.52 K/mW at 20 / 60 mW; now
+#: 0.91 / 0.87 K/mW (docs/fem.md, "Published ranges").
+_DETAILED_READ_GAP_X_UM = -5.0 + 0.225 * 10.0
 BODY_MODELS.add("femto-tfc-detailed", _builtin("femto-tfc-detailed", 0.85e-3, 0.70e-3, 0.23e-3,
-                                               {"detailed": True, "overcoat_thickness_um": 25.0,
+                                               {"detailed": True, "overcoat_thickness_um": 20.0,
                                                 "writer_length_um": 10.0, "writer_width_um": 60.0,
                                                 "writer_height_um": 30.0, "heater_width_um": 40.0,
-                                                "heater_height_um": 8.0, "heater_recess_um": 6.0,
-                                                "heater_x_offset_um": 0.45}),
+                                                "heater_height_um": 10.0, "heater_recess_um": 6.0,
+                                                "heater_x_offset_um": _DETAILED_READ_GAP_X_UM}),
                 summary="femto slider with the metal structures of a perpendicular head (NiFe shields, "
-                        "return and main pole, Cu coil in photoresist) in a 10x60x30 µm stack, a "
-                        "0.1x40x8 µm heater against the return pole 6 µm behind the ABS, 25 µm film "
-                        "stack to the trailing edge",
+                        "return and main pole, Cu coil in photoresist) in a 10x60x30 µm stack on the "
+                        "AlTiC (20 µm film), a 0.1x40x10 µm heater in the read gap between the shields "
+                        "6 µm behind the ABS",
                 citation="spec §13 literature values; fem_models.materials; docs/fem.md")
 
 

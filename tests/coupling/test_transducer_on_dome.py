@@ -46,15 +46,10 @@ def dome_peak(pt, case, half_window=40e-6):
 #: (docs/fem.md, "Published ranges")
 HEATER_RISE_K_PER_MW = (0.5, 1.0)
 
-#: femto-tfc-detailed is not re-laid (its heater lies in the reader-writer separation against the
-#: photoresist-insulated coil): 1.5 K/mW at 60 mW, 1.3 at 100 mW; held to the earlier 0.5–3 K/mW
-#: (3: an assumption, no source gives it)
-DETAILED_HEATER_RISE_K_PER_MW = (0.5, 3.0)
 
-
-def assert_flying_ranges(point, model, power_mW, heater_range=HEATER_RISE_K_PER_MW):
+def assert_flying_ranges(point, model, power_mW):
     """A coupled point's flying protrusion efficiency in 0.1–0.3 nm/mW and its heater's peak rise
-    in ``heater_range`` (K/mW; docs/fem.md, "Published ranges")."""
+    in HEATER_RISE_K_PER_MW (K/mW; docs/fem.md, "Published ranges")."""
     # efficiency: spec §13's 0.1–0.2 nm/mW; the CML ANSYS model's 0.166 nm/mW at 70 mW
     # (../shared/reference, ansys_protrusion_70mW.npz); the FE body at sub-nm spacing runs above
     eff = float(point.protrusion.max()) * 1e9 / power_mW
@@ -62,7 +57,7 @@ def assert_flying_ranges(point, model, power_mW, heater_range=HEATER_RISE_K_PER_
     bm = point.body.body_mesh
     heater = np.unique(bm.mesh.t[:, bm.region_id == bm.region_names.index(model.body.body.heater)])
     rise_K_per_mW = float(point.body.temperature[heater].max() - point.body.ambient_temperature) / power_mW
-    assert heater_range[0] <= rise_K_per_mW <= heater_range[1], rise_K_per_mW
+    assert HEATER_RISE_K_PER_MW[0] <= rise_K_per_mW <= HEATER_RISE_K_PER_MW[1], rise_K_per_mW
 
 
 @pytest.mark.slow
@@ -97,14 +92,15 @@ def test_transducer_is_the_close_point_near_touchdown(case_name, body_name, n):
     assert abs(xp - tr.x) <= max(3e-6, dx) + 1e-12 and abs(yp - tr.y) <= max(3e-6, dy) + 1e-12
 
     # flying protrusion efficiency and heater rise at touch-down in the published ranges
-    assert_flying_ranges(td, model, td.power * 1e3,
-                         DETAILED_HEATER_RISE_K_PER_MW if body_name == "femto-tfc-detailed" else HEATER_RISE_K_PER_MW)
+    assert_flying_ranges(td, model, td.power * 1e3)
 
 
 @pytest.mark.parametrize("body_name", ["femto-tfc", "pico-tfc", "femto-mtp", "femto-tfc-detailed"])
 def test_builtin_heater_sits_in_the_transducer_stack(body_name):
     """The layout behind the property above (cheap, no solve): the heater film lies inside the
-    transducer stack's envelope, within half a micrometre of the transducer along x."""
+    transducer stack's envelope, within half a micrometre of the transducer along x — or, on the
+    detailed stack, in the read gap between its NiFe shields (2.75 µm ahead of the transducer at
+    the stack's centre), where the effective bodies' 0.1 µm read gap puts it too."""
     from fem_models import BODY_MODELS
 
     make = BODY_MODELS.get(body_name)
@@ -115,7 +111,11 @@ def test_builtin_heater_sits_in_the_transducer_stack(body_name):
     stack = [r for r in body.regions if r.name not in ("substrate", "overcoat", "heater")]
     x0, x1 = min(r.lo[0] for r in stack), max(r.hi[0] for r in stack)
     assert x0 < h.lo[0] and h.hi[0] < x1
-    assert abs(0.5 * (h.lo[0] + h.hi[0]) - xt) <= 0.5e-6 and np.isclose(0.5 * (h.lo[1] + h.hi[1]), yt)
+    if body_name == "femto-tfc-detailed":
+        assert body.region("shield1").hi[0] < h.lo[0] and h.hi[0] < body.region("shield2").lo[0]
+    else:
+        assert abs(0.5 * (h.lo[0] + h.hi[0]) - xt) <= 0.5e-6
+    assert np.isclose(0.5 * (h.lo[1] + h.hi[1]), yt)
     assert h.lo[2] >= 3e-6  # a few µm behind the ABS
 
 
