@@ -264,6 +264,7 @@ def run_compare_workflow(doc: dict, *, base_dir: Path = Path("."), out_root=None
             if outputs.png:
                 fig = plot_comparison(curves, [n for n, _ in models], baseline)
                 fig.suptitle(run_title(model, heat=""), fontsize=10)
+                fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.97))   # room for the suptitle above the panels' titles
                 rec.save_figure("comparison.png", fig)
                 ok_rows = [r for r in rows if r.get("status") == "ok"]
                 if len(protocol) > 2:   # two powers give one secant, not a curve
