@@ -119,21 +119,22 @@ def test_builtin_heater_sits_in_the_transducer_stack(body_name):
     assert h.lo[2] >= 3e-6  # a few µm behind the ABS
 
 
-@pytest.mark.parametrize("name, power_mW, n, resolution", [("femto-tfc", 110.0, 33, 0.4),
-                                                           ("femto-mtp", 140.0, 33, 0.4),
-                                                           ("pico-tfc", 120.0, 49, 0.5)])
-def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, power_mW, n, resolution):
+@pytest.mark.parametrize("name, body_name, power_mW, n, resolution",
+                         [("femto-tfc", "femto-tfc", 110.0, 33, 0.4), ("femto-mtp", "femto-mtp", 140.0, 33, 0.4),
+                          ("pico-tfc", "pico-tfc", 120.0, 49, 0.5), ("femto-tfc", "femto-tfc-detailed", 110.0, 33, 0.4)])
+def test_builtin_efficiency_and_heater_rise_in_the_documented_ranges(name, body_name, power_mW, n, resolution):
     """One coupled equilibrium near touch-down (33² air bearing, mesh resolution 0.4; the 1.25 mm
     pico slider 49² and 0.5, which its thin film elements need), reached by power continuation: the
     unheated transducer FH in 8–13 nm (the CML flying-td case flies 10.25 nm, docs/fem.md), the
     flying protrusion efficiency in 0.1–0.3 nm/mW (published 0.1–0.2, the ANSYS example 0.166;
     the FE body at sub-nanometre spacing runs slightly above) and the heater's rise in the sourced
     0.5–1.0 K/mW (docs/fem.md, "Published ranges"; see HEATER_RISE_K_PER_MW). Measured:
-    0.138 / 0.149 / 0.128 nm/mW, 0.70 / 0.78 / 0.70 K/mW (femto-tfc at 110 mW, femto-mtp at 140,
-    pico-tfc at 120; the calibrated femto-cml's heater runs 0.74–0.87 K/mW, docs/fem.md)."""
+    0.138 / 0.149 / 0.128 / 0.144 nm/mW, 0.70 / 0.78 / 0.70 / 0.82 K/mW (femto-tfc at 110 mW,
+    femto-mtp at 140, pico-tfc at 120, femto-tfc-detailed on the femto-tfc case at 110; the
+    calibrated femto-cml's heater runs 0.74–0.87 K/mW, docs/fem.md)."""
     from tfc.coupling.continuation import PowerPath
 
-    case = load_case(f"builtin:{name}", {"solver.grid_nx": n, "solver.grid_ny": n,
+    case = load_case(f"builtin:{name}", {"solver.grid_nx": n, "solver.grid_ny": n, "body.model": body_name,
                                          "body.overrides": {"mesh_resolution": resolution},
                                          "coupling.spacing_on": "surface"})
     model = coupled_loop(case)
