@@ -13,15 +13,12 @@ largest difference of FH and pitch between the two.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
+from touchdown_search import emit, workflow_at_grid   # this folder (run as a script)
+
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def emit(name, value, unit, **extra):
-    print(json.dumps({"name": name, "value": value, "unit": unit, **extra}), flush=True)
 
 
 def main() -> None:
@@ -39,15 +36,9 @@ def main() -> None:
     import tfc.airbearing.steady as steady
     from tfc.assembly import coupled_loop
     from tfc.threads import blas_limited
-    from tfc.workflows.base import load_workflow
     from tfc.workflows.cases import workflow_case
 
-    doc, base = load_workflow(a.workflow)
-    ov = dict(doc.get("overrides") or {})
-    ov["solver.grid_nx"] = ov["solver.grid_ny"] = a.grid
-    if a.mesh_resolution is not None:
-        ov["body.overrides"] = {**ov.get("body.overrides", {}), "mesh_resolution": a.mesh_resolution}
-    doc["overrides"] = ov
+    doc, base = workflow_at_grid(a.workflow, a.grid, a.mesh_resolution)
     model = coupled_loop(workflow_case(doc, base))
     ab, pb = model.airbearing, model.problem
 

@@ -22,6 +22,20 @@ def emit(name, value, unit, **extra):
     print(json.dumps({"name": name, "value": value, "unit": unit, **extra}), flush=True)
 
 
+def workflow_at_grid(workflow: str, grid: int, mesh_resolution: float | None = None):
+    """``(doc, base)`` of a workflow file with its air-bearing grid set to ``grid``² and, when
+    given, its body's ``mesh_resolution`` (the rest of its overrides kept)."""
+    from tfc.workflows.base import load_workflow
+
+    doc, base = load_workflow(workflow)
+    ov = dict(doc.get("overrides") or {})
+    ov["solver.grid_nx"] = ov["solver.grid_ny"] = grid
+    if mesh_resolution is not None:
+        ov["body.overrides"] = {**ov.get("body.overrides", {}), "mesh_resolution": mesh_resolution}
+    doc["overrides"] = ov
+    return doc, base
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--workflow", default=str(ROOT / "workflows" / "touchdown_femto.toml"))
@@ -42,16 +56,10 @@ def main() -> None:
 
     from tfc.config.loader import validate_table
     from tfc.assembly import coupled_loop
-    from tfc.workflows.base import load_workflow
     from tfc.workflows.cases import workflow_case
     from tfc.workflows.touchdown import PROTOCOL, run_touchdown
 
-    doc, base = load_workflow(a.workflow)
-    ov = dict(doc.get("overrides") or {})
-    ov["solver.grid_nx"] = ov["solver.grid_ny"] = a.grid
-    if a.mesh_resolution is not None:
-        ov["body.overrides"] = {**ov.get("body.overrides", {}), "mesh_resolution": a.mesh_resolution}
-    doc["overrides"] = ov
+    doc, base = workflow_at_grid(a.workflow, a.grid, a.mesh_resolution)
     case = workflow_case(doc, base)
     td_doc = dict(doc.get("touchdown", {}))
     if a.threshold is not None:
