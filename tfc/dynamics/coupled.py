@@ -258,6 +258,10 @@ class CoupledSlider:
         self._s_transducer = float(np.asarray(airbearing.slider.surface_offset(np.array([xt]), np.array([yt])))
                                    .ravel()[0])
         self.timings = {"airbearing": 0.0, "interface": 0.0, "integration": 0.0}
+        # the step's disk height (track, (t, mode, xi0), heights) and frictional heat map (forces, q):
+        # a step's coupling iterations and its output row see the same disk and forces
+        self._disk_cache: tuple | None = None
+        self._heat_cache: tuple | None = None
 
     # ------------------------------------------------------------------------------------
     def disk_height(self, t: float) -> np.ndarray | None:
@@ -266,7 +270,7 @@ class CoupledSlider:
         if self.track is None or self.track_mode == "flat":
             return None
         key = (t, self.track_mode, self.xi0)
-        cached = getattr(self, "_disk_cache", None)
+        cached = self._disk_cache
         if cached is not None and cached[0] is self.track and cached[1] == key:
             return cached[2]
         zd = track_height_on_grid(self.track, self.grid.x, self.grid.y, t, self.disk_speed,
@@ -533,7 +537,7 @@ class CoupledSlider:
         slider has no in-plane motion)."""
         if f is None or self.interface is None:
             return np.zeros(self.grid.shape)
-        cached = getattr(self, "_heat_cache", None)
+        cached = self._heat_cache
         if cached is not None and cached[0] is f:      # the step's heat map and its output row
             return cached[1]
         s = self.interface
