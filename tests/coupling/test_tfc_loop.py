@@ -63,13 +63,15 @@ def test_touchdown_search_lands_on_the_threshold(model):
     out = run_touchdown(model.case, proto, model)
     P = out.touchdown_power
     assert P is not None and 0.08 < P < 0.2   # the re-laid femto body reaches 1 nm at ~0.1-0.13 W
-    # bracket narrower than the tolerance; the last flying point is just above the threshold
+    # the reported power is an end of the final bracket, within the power tolerance of the crossing
+    # (near 1 nm the spacing falls ~0.02 nm/mW: the 0.05 nm value stop alone ended 2 mW short of it)
     lo, hi = out.search["bracket_low_mW"], out.search["bracket_high_mW"]
-    assert lo == pytest.approx(P * 1e3) and hi - lo <= 0.2 + 1e-9
+    assert P * 1e3 in (pytest.approx(lo), pytest.approx(hi))
+    assert abs(P * 1e3 - out.search["touchdown_estimate_mW"]) <= 0.2
     assert out.search["termination"] == "crossing"
-    # the reported power flies above the threshold, within the search's value tolerance (0.05 nm)
+    # its minimum spacing within the value tolerance of the threshold, by the local slope
     ms = out.touchdown_point.static.min_spacing
-    assert THRESHOLD_NM * 1e-9 < ms <= (THRESHOLD_NM + 0.05) * 1e-9 + 1e-15
+    assert abs(ms - THRESHOLD_NM * 1e-9) <= 0.2 * 0.03e-9
     assert out.efficiency_nm_per_mW() > 0
 
 
@@ -115,9 +117,10 @@ def test_quick_start_settings_converge_in_six_iterations(slider):
 @pytest.mark.slow
 def test_touchdown_search_agrees_with_a_dense_power_scan(model):
     """Issue acceptance (coarse stand-in for the 97²/129²/193² quick start, see the report):
-    the reported power flies with min spacing <= threshold + 0.05 nm (the quick start's 1 nm, see
-    THRESHOLD_NM), the search says `crossing`, and it lies within 2 % of the crossing of a
-    0.25 mW scan."""
+    the reported power's min spacing is within 0.05 nm of the threshold (the quick start's 1 nm,
+    see THRESHOLD_NM), the search says `crossing`, and it lies within the 0.1 mW power tolerance
+    of the crossing of a 0.25 mW scan on a power path of its own (+ 0.05 mW for the scan's
+    linear interpolation and the two paths' coupling tolerances)."""
     from tfc.coupling.continuation import PowerPath, PowerUnreachableError
 
     _, proto = validate_table(PROTOCOL, {"powers_mW": [0.0, 40.0, 80.0, 120.0], "tolerance_mW": 0.1,
@@ -126,19 +129,17 @@ def test_touchdown_search_agrees_with_a_dense_power_scan(model):
     P, ms = out.touchdown_power, out.touchdown_point.static.min_spacing
     thr = THRESHOLD_NM * 1e-9
     assert out.search["termination"] == "crossing"
-    assert thr < ms <= thr + 0.05e-9 + 1e-15
+    assert abs(ms - thr) <= 0.05e-9
     path = PowerPath(model, min_step=2e-5)
     scan = []
-    # up to 4 mW past P: the scan's own power path meets the threshold up to ~2 mW later than the
-    # search's (the equilibria of two paths differ by up to ~0.05 nm here, 0.03 nm/mW)
-    for q in np.arange(np.floor(P * 4e3) / 4e3 - 1.5e-3, P + 4e-3, 0.25e-3):
+    for q in np.arange(np.floor(P * 4e3) / 4e3 - 1.0e-3, P + 1.25e-3, 0.25e-3):
         try:
             scan.append((q, path.solve(q).static.min_spacing - thr))
         except PowerUnreachableError:
             break
     (pa, va), (pb, vb) = next((a, b) for a, b in zip(scan, scan[1:]) if a[1] > 0.0 >= b[1])
     crossing = pa + va * (pb - pa) / (va - vb)
-    assert abs(P - crossing) <= 0.02 * crossing, (P, crossing, scan)
+    assert abs(P - crossing) <= 0.15e-3, (P, crossing, scan)
 
 
 def test_minimum_spacing_is_that_of_the_continuous_surface(model):

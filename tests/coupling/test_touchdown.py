@@ -6,6 +6,7 @@ import math
 import pytest
 
 from tfc.coupling import TouchdownNotFoundError, find_touchdown
+from tfc.coupling.touchdown import value_tolerance
 from tfc.errors import ConvergenceError, CrashError
 
 
@@ -175,8 +176,40 @@ def test_bracketing_stops_at_a_flying_power_within_the_value_tolerance():
             raise CrashError("touched")
         return 0.03e-9 + 0.5e-9 * (0.120 - p) / 0.030
 
+    # at a 2 mW power tolerance: 0.03 nm is within it by the branch's 0.017 nm/mW slope
     g = Counted(f)
-    res = find_touchdown(g, 0.060, 0.090, value_tol=0.05e-9, tol=1e-4)
+    res = find_touchdown(g, 0.060, 0.090, value_tol=0.05e-9, tol=2e-3)
     assert res.power == pytest.approx(0.120) and res.value == pytest.approx(0.03e-9)
     assert res.termination == "crossing" and max(g.calls) == pytest.approx(0.120)
     assert res.bracket == (res.power, res.power)
+    # at 0.1 mW it is not (1.8 mW short of the crossing): the search goes on to the end of the
+    # branch, 0.8 mW short of the crossing, and says the branch ended there
+    res = find_touchdown(f, 0.060, 0.090, value_tol=0.05e-9, tol=1e-4)
+    assert 0.121 - 1e-4 <= res.power <= 0.121 and res.termination == "crash-after-halving"
+
+
+def test_value_tolerance_is_the_power_tolerance_by_the_local_slope():
+    """tfc.coupling.touchdown.value_tolerance: min(value_tol, |secant slope to the nearest other
+    flying point| * tol); value_tol itself without a second point; crashes are not points."""
+    pts = {0.08: 1.5e-9, 0.10: 1.0e-9, 0.12: None}          # 0.025 nm/mW
+    assert value_tolerance(0.05e-9, 0.5e-3, 0.10, pts) == pytest.approx(0.025e-9 * 0.5)
+    assert value_tolerance(0.05e-9, 4e-3, 0.10, pts) == 0.05e-9
+    assert value_tolerance(0.05e-9, 0.5e-3, 0.10, {0.10: 1e-9, 0.12: None}) == 0.05e-9
+    assert value_tolerance(None, 0.5e-3, 0.10, pts) is None
+
+
+def test_slowly_closing_spacing_is_searched_to_the_power_tolerance():
+    """Near a 1 nm onset the spacing falls ~0.026 nm/mW: a sweep point 0.039 nm above the
+    threshold (within the 0.05 nm value tolerance) lies 1.5 mW short of the crossing; with a
+    0.5 mW power tolerance the search must not stop there (it did: the compare-heat-models
+    touch-down powers then depended on the sweep's powers by ~1.4 mW)."""
+    th, pc = 1e-9, 0.1015
+
+    def f(p):
+        if p > 0.1030:
+            raise CrashError("touched")
+        return th + 0.026e-9 * (pc - p) / 1e-3 + 0.002e-9 * ((pc - p) / 1e-3) ** 2
+
+    known = {0.08: f(0.08), 0.10: f(0.10), 0.12: None}
+    res = find_touchdown(Counted(f), 0.10, 0.12, threshold=th, tol=0.5e-3, value_tol=0.05e-9, known=known)
+    assert abs(res.power - pc) <= 0.5e-3 and res.termination == "crossing"

@@ -144,3 +144,35 @@ def test_squeeze_damping_matches_slow_forced_oscillation(mtp_case):
         scale = np.max(np.abs(D[:, k]))
         assert np.allclose(D_dyn, D[:, k], rtol=0.02, atol=0.02 * scale), (k, D_dyn, D[:, k])
     assert D[0, 0] < 0                              # the squeeze film opposes the motion
+
+
+def test_face_spacing_is_the_static_solvers_on_kept_parts(mtp_case):
+    """The transient film's face spacings are the static solver's face/segment spacings (an
+    override's clamp included), floored, exactly; the static solver keeps the added height's parts
+    for the last array only (a new array is never given an older one's parts)."""
+    pb = static_problem(mtp_case)
+    grid = make_grid(pb.slider, 33, 33, "graded")
+
+    class Clamped(StaticAirBearing):
+        def face_spacing(self, attitude, added_height=None):
+            return np.maximum(super().face_spacing(attitude, added_height), 6e-9)
+
+    ref = StaticAirBearing(pb.slider, grid, pb.conditions, pb.slip_model)
+    att = Attitude(8e-9, 120e-6, 1e-6)
+    rng = np.random.default_rng(3)
+    for kind in (StaticAirBearing, Clamped):
+        ab = kind(pb.slider, grid, pb.conditions, pb.slip_model)
+        tr = TransientAirBearing(ab)
+        assert ab._kept_added is not None and ref._kept_added is None
+        for added in (None, 2e-9 * rng.random(grid.shape), 3e-9 * rng.random(grid.shape)):
+            for _ in range(2):   # the second call on the same array uses the kept parts
+                got = tr.face_spacing(att, added)
+                hf = ref.face_spacing(att, added)
+                if kind is Clamped:
+                    hf = np.maximum(hf, 6e-9)
+                want = np.maximum(hf, tr.h_floor)
+                if ab.face_model == "series":
+                    assert np.array_equal(got[0], want)
+                    assert np.array_equal(got[1], np.maximum(ref.segment_spacing(att, added), tr.h_floor))
+                else:
+                    assert np.array_equal(got, want)

@@ -406,13 +406,14 @@ class ContactAwareAirBearing(StaticAirBearing):
         if mf.all() and (ms is None or ms.all()):
             return super().attitude_sensitivity(sol, xp, yp, added_height)
         fb, sb = self.face_basis, getattr(self, "seg_basis", None)
+        kept = self._face_basis     # None unless kept (keep_spacing_parts): then it stays unkept
         try:
             self.face_basis = fb * mf[..., None]
             if ms is not None:
                 self.seg_basis = sb * ms[..., None]
             return super().attitude_sensitivity(sol, xp, yp, added_height)
         finally:
-            self.face_basis = fb
+            self.face_basis = kept
             if sb is not None:
                 self.seg_basis = sb
 

@@ -163,6 +163,7 @@ class StaticAirBearing:
         _, uy = self.cond.velocity(xcy, ycy, self.L, self.W)
         self.Un = np.concatenate([np.broadcast_to(ux, xcx.shape).ravel(), np.broadcast_to(uy, xcy.shape).ravel()])
         self._face_basis = None   # built when asked (:attr:`face_basis`)
+        self._kept_added: dict | None = None   # keep_spacing_parts: added-height parts of the last array
         # only faces whose dual cell contains a rail edge keep their sub-cells (m along the
         # flow, in series, × m across, in parallel); elsewhere the single-segment flux with the
         # mean spacing is second order already
@@ -285,9 +286,37 @@ class StaticAirBearing:
             raise ValueError(f"added_height must have the grid shape {self.grid.shape}, got {a.shape}")
         return a
 
+    def keep_spacing_parts(self) -> None:
+        """Keep the face basis and the added height's face and sub-cell parts of the last added
+        height passed, so that a further face/segment spacing of the same array costs only the
+        attitude plane. For a caller that solves many films on one added height and never changes
+        that array in place: the coupling iterations of a time step
+        (:class:`~tfc.airbearing.transient.TransientAirBearing`, whose disk is sampled once per
+        step). The parts are recognized by the array's identity; off by default (the basis is
+        28 MB at 769², issue 17 memory)."""
+        if self._face_basis is None:
+            self._face_basis = self.face_basis
+        if self._kept_added is None:
+            self._kept_added = {}
+
+    def _kept(self, what: str, added: np.ndarray, compute):
+        """``compute(added)``, kept for the last array (by identity) under :meth:`keep_spacing_parts`."""
+        kept = self._kept_added
+        if kept is None:
+            return compute(added)
+        hit = kept.get(what)
+        if hit is not None and hit[0] is added:
+            return hit[1]
+        out = compute(added)
+        kept[what] = (added, out)
+        return out
+
     def _added_faces(self, added: np.ndarray | None) -> np.ndarray | float:
         if added is None:
             return 0.0
+        return self._kept("faces", added, self._face_means)
+
+    def _face_means(self, added: np.ndarray) -> np.ndarray:
         a = self._grid_field(added)
         ax = 0.5 * (a[:-1, 1:-1] + a[1:, 1:-1])
         ay = 0.5 * (a[1:-1, :-1] + a[1:-1, 1:])
@@ -308,10 +337,12 @@ class StaticAirBearing:
     def segment_spacing(self, attitude: Attitude, added_height: np.ndarray | None = None) -> np.ndarray:
         """Sub-cell spacings (m along, m across, n_mixed) of the faces that contain a rail edge."""
         q = np.array(attitude.as_tuple())
-        added = self._added_segments(added_height)
-        if not np.isscalar(added):
-            added = added[:, :, self.mixed]
+        added = 0.0 if added_height is None else self._kept("segments", added_height, self._mixed_segments)
         return self.seg_basis @ q + self.seg_offset - added
+
+    def _mixed_segments(self, added: np.ndarray) -> np.ndarray | float:
+        seg = self._added_segments(added)
+        return seg if np.isscalar(seg) else seg[:, :, self.mixed]
 
     def _added_segments(self, added: np.ndarray | None) -> np.ndarray | float:
         if added is None:

@@ -227,12 +227,9 @@ class TransientAirBearing:
         self._diag_idx = self._diag_positions()
         self._lu = None
         self._lu_t = None            # start time of the step that factorized the current LU
-        # face spacings (face_spacing): the face basis, the added height's parts of the current
-        # time step, and the static solver's spacing clamp (None: none; False: the static solver
-        # has spacings of its own, which face_spacing then calls)
-        self._face_basis = None
-        self._added_cache: tuple | None = None
-        self._spacing_clamp = self._static_spacing_clamp(static)
+        # every film solve of a time step sees the same added height: the static solver keeps its
+        # face basis and that height's face and sub-cell parts (face_spacing)
+        static.keep_spacing_parts()
         self.factorizations = 0
         self._lu_age, self._step_t = 0, None
         self.max_lu_age = None if max_lu_age is None else int(max_lu_age)
@@ -243,21 +240,6 @@ class TransientAirBearing:
         self._quadratic: collections.deque = collections.deque(maxlen=16)
         self._observe_above = math.sqrt(self.tol)
         self._quadratic_age = 0          # time steps since the last observation
-
-    @staticmethod
-    def _static_spacing_clamp(static: StaticAirBearing):
-        """None when ``static`` has the static solver's face/segment spacings, its clamp for the
-        contact-aware solver (:class:`~tfc.airbearing.contact_static.ContactAwareAirBearing`),
-        False for any other override."""
-        from .contact_static import ContactAwareAirBearing
-
-        kind = type(static)
-        own = (kind.face_spacing, kind.segment_spacing)
-        if own == (StaticAirBearing.face_spacing, StaticAirBearing.segment_spacing):
-            return None
-        if own == (ContactAwareAirBearing.face_spacing, ContactAwareAirBearing.segment_spacing):
-            return static._clamp
-        return False
 
     # ------------------------------------------------------------------------------------
     def _diag_positions(self) -> np.ndarray:
@@ -274,61 +256,24 @@ class TransientAirBearing:
             return 0.0
         return np.asarray(a, float)[1:-1, 1:-1].ravel()
 
-    def _added_parts(self, added_height: np.ndarray | None) -> tuple:
-        """The added height (protrusion + disk) at the control volumes, the faces and the rail-edge
-        sub-cells: ``(cv, faces, sub-cells)``, as :meth:`StaticAirBearing._added_faces` and
-        ``_added_segments`` give them. Kept for the last array passed (the same object for all the
-        coupling iterations of a time step: the disk is sampled once per step), so that each film
-        solve of the step costs only the attitude plane."""
-        cached = self._added_cache
-        if cached is not None and cached[0] is added_height:
-            return cached[1]
-        ab = self.ab
-        if added_height is None:
-            parts = (0.0, 0.0, 0.0)
-        else:
-            seg = 0.0
-            if getattr(ab, "face_model", "average") == "series":
-                seg = ab._added_segments(added_height)
-                if not np.isscalar(seg):
-                    seg = seg[:, :, ab.mixed]
-            parts = (self._interior(added_height), ab._added_faces(added_height), seg)
-        self._added_cache = (added_height, parts)
-        return parts
-
     def cv_spacing(self, attitude: Attitude, added_height: np.ndarray | None = None) -> np.ndarray:
         """Control-volume mean air spacing :math:`\\bar h_i` (m) of the interior nodes, floored."""
         q = np.array(attitude.as_tuple())
-        h = self._plane_basis @ q + self.offset_cv - self._added_parts(added_height)[0]
+        h = self._plane_basis @ q + self.offset_cv - self._interior(added_height)
         return np.maximum(h, self.h_floor)
 
     def face_spacing(self, attitude: Attitude, added_height: np.ndarray | None = None):
         """Floored face spacings in the form the static solver's face model takes: the dual-cell
         means (nf,), or for ``face_model="series"`` the pair (means, sub-cell spacings of the faces
-        with a rail edge) — so that the steady limit is exactly the static discretization.
-
-        The static solver's :meth:`~StaticAirBearing.face_spacing` and ``segment_spacing`` (with the
-        contact-aware solver's clamp), term by term the same numbers, from the face basis kept
-        here and the added height's face parts kept per time step (:meth:`_added_parts`)."""
+        with a rail edge) — so that the steady limit is exactly the static discretization: the
+        static solver's :meth:`~StaticAirBearing.face_spacing` and ``segment_spacing`` (with an
+        override's clamp, e.g. the contact-aware solver's), floored, on the parts it keeps for the
+        time step's added height (:meth:`StaticAirBearing.keep_spacing_parts`)."""
         ab = self.ab
-        series = getattr(ab, "face_model", "average") == "series"
-        if self._spacing_clamp is False:           # a static solver with spacings of its own
-            hf = np.maximum(ab.face_spacing(attitude, added_height), self.h_floor)
-            return (hf, np.maximum(ab.segment_spacing(attitude, added_height), self.h_floor)) if series else hf
-        q = np.array(attitude.as_tuple())
-        _, added_f, added_s = self._added_parts(added_height)
-        if self._face_basis is None:
-            self._face_basis = ab.face_basis
-        hf = self._face_basis @ q + ab.face_offset - added_f
-        if self._spacing_clamp is not None:
-            hf = self._spacing_clamp(hf)
-        hf = np.maximum(hf, self.h_floor)
-        if not series:
+        hf = np.maximum(ab.face_spacing(attitude, added_height), self.h_floor)
+        if getattr(ab, "face_model", "average") != "series":
             return hf
-        hs = ab.seg_basis @ q + ab.seg_offset - added_s
-        if self._spacing_clamp is not None:
-            hs = self._spacing_clamp(hs)
-        return (hf, np.maximum(hs, self.h_floor))
+        return (hf, np.maximum(ab.segment_spacing(attitude, added_height), self.h_floor))
 
     def node_spacing(self, attitude: Attitude, added_height: np.ndarray | None = None) -> np.ndarray:
         """Geometric node spacing (m, may be ≤ 0 in contact), (nx, ny)."""

@@ -19,7 +19,9 @@ call, reached by power continuation, :mod:`tfc.coupling.continuation`), :func:`f
    quadratic interpolation of P(f) on the last three, secant on two). Both are safeguarded by
    bisection (an unknown value, a prediction beyond the crash, or a bracket that failed to halve
    in three steps) and keep their points at least ``tol/2`` inside the bracket; the search stops
-   when the bracket is narrower than the power tolerance or ``|f - threshold| <= value_tol``.
+   when the bracket is narrower than the power tolerance or ``|f - threshold| <= value_tol``
+   where that value also puts the power within ``tol`` of the crossing by the local slope
+   (:func:`value_tolerance`): where the spacing falls slowly, 0.05 nm can be several mW.
 
 The result is always a flying (evaluated, not crashed) power, with how the search ended
 (:attr:`TouchdownResult.termination`: ``crossing``, ``fold``, ``crash-after-halving``).  Every
@@ -153,6 +155,31 @@ def _slope(pts: list[tuple[float, float]]) -> float | None:
     return s if s > 0 else None
 
 
+def value_tolerance(value_tol: float | None, tol: float, power: float,
+                    points: Mapping[float, float | None]) -> float | None:
+    r"""The spacing tolerance that stops a search at ``power``.
+
+    ``value_tol``, lowered to ``s · tol`` where the spacing falls slowly there, so that a stop on
+    the value never reports a power farther than the power tolerance from the crossing:
+
+    .. math:: |f(P) - f_{th}| \le \min(\text{value\_tol},\; s\,\text{tol}),\qquad
+              s = \left|\frac{f(P) - f(Q)}{P - Q}\right|,
+
+    with ``Q`` the evaluated flying power nearest to ``P`` (the local secant slope; ``points``:
+    power → value, ``None`` for a crash). ``value_tol`` itself where no second point is known.
+    Near 1 nm the minimum spacing falls only ~0.03 nm/mW (docs/tfc_loop.md): a fixed 0.05 nm
+    would stop up to ~2 mW from the crossing whatever the power tolerance asks.
+    """
+    if value_tol is None:
+        return None
+    v = points.get(power)
+    others = [(abs(q - power), q) for q, w in points.items() if w is not None and q != power]
+    if v is None or not others:
+        return value_tol
+    q = min(others)[1]
+    return min(value_tol, abs((v - points[q]) / (power - q)) * tol)
+
+
 FOLD_STEEPENING = 3.0  #: last-secant slope / mean slope above which the branch end is a fold
 
 
@@ -186,7 +213,8 @@ def find_touchdown(f: Callable[[float], float], lo: float, hi: float, *, thresho
     tol : float
         Power tolerance (W), default 1e-4 W = 0.1 mW: the final bracket is narrower than this.
     value_tol : float, optional
-        Also stop when ``|f - threshold| <= value_tol`` (m).
+        Also stop when ``|f - threshold| <= value_tol`` (m), lowered where the spacing falls so
+        slowly that this would be more than ``tol`` from the crossing (:func:`value_tolerance`).
     max_iter : int
         Maximum refinement steps (bracketing steps are limited by ``max_power``).
     bracket_step : float, optional
@@ -297,12 +325,15 @@ def find_touchdown(f: Callable[[float], float], lo: float, hi: float, *, thresho
             lo = max(min_power, lo - down)
             down *= growth
             f_lo = phi(lo)
-        def close_enough(v: float | None) -> bool:
-            return value_tol is not None and v is not None and abs(v) <= value_tol
+        def close_enough(p: float, v: float | None) -> bool:
+            """``v = f(p) - threshold`` is within the value tolerance at ``p``."""
+            if value_tol is None or v is None:
+                return False
+            return abs(v) <= value_tolerance(value_tol, tol, p, {e.power: e.value for e in cache.values()})
 
         f_hi = phi(hi)
         while not below(f_hi):
-            if close_enough(f_hi):
+            if close_enough(hi, f_hi):
                 break    # flies within the value tolerance of the threshold: no step past it
             if hi >= max_power:
                 raise TouchdownNotFoundError(what, hist(), f"no touch-down up to the maximum power "
@@ -332,10 +363,10 @@ def find_touchdown(f: Callable[[float], float], lo: float, hi: float, *, thresho
         chosen: float | None = None
 
         while b - a > tol:
-            if close_enough(fb):
+            if close_enough(b, fb):
                 chosen = b
                 break
-            if fb is None and close_enough(fa):
+            if fb is None and close_enough(a, fa):
                 chosen = a     # approached from the flying side, within the value tolerance
                 break
             if it >= max_iter:
@@ -382,7 +413,7 @@ def find_touchdown(f: Callable[[float], float], lo: float, hi: float, *, thresho
                     fb_w = fb
             a, fa, b, fb = tighten(a, fa, b, fb)
             widths.append(b - a)
-            if close_enough(fc) and (fc is not None and (fc <= 0.0 or fb is None)):
+            if close_enough(c, fc) and (fc is not None and (fc <= 0.0 or fb is None)):
                 chosen = c   # within the value tolerance of the threshold
                 break
 
@@ -397,7 +428,7 @@ def find_touchdown(f: Callable[[float], float], lo: float, hi: float, *, thresho
         power = a
         slope = _slope(flying_pts)
         estimate = a + fa / slope if slope else a
-        if close_enough(fa) or estimate <= b:
+        if close_enough(a, fa) or estimate <= b:
             termination = "crossing"     # the extrapolated crossing lies inside the final bracket
         elif _steepening(flying_pts):
             termination = "fold"         # the flying branch turns before it reaches the threshold

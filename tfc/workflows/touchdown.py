@@ -7,7 +7,9 @@ with step halving on a crash (:class:`tfc.coupling.continuation.PowerPath`); the
 the sweep's bracket (a known crash is never solved again), predicts the crossing from the
 spacing-vs-power curve of the flying points (inverse quadratic / secant; regula falsi when
 flying points lie on both sides) and stops at ``tolerance_mW`` or when the last flying power's
-minimum spacing is within 0.05 nm of the threshold (:func:`tfc.coupling.find_touchdown`). The
+minimum spacing is within 0.05 nm of the threshold and, by the local slope of the spacing, within
+``tolerance_mW`` of the crossing (:func:`tfc.coupling.find_touchdown`,
+:func:`tfc.coupling.touchdown.value_tolerance`). The
 reported power always flies; the summary says how the search ended (``crossing``, ``fold``,
 ``crash-after-halving``). Powers beyond touch-down have no flying equilibrium without a contact
 model (the attitude solve crashes) and are listed, not tabulated.
@@ -25,7 +27,7 @@ from ..config.loader import validate_table
 from ..config.schema import ON_FAILURE, Field as F, Section
 from ..coupling.continuation import PathValues, PowerPath, PowerUnreachableError
 from ..assembly import coupled_loop
-from ..coupling.touchdown import find_touchdown, predict_crossing
+from ..coupling.touchdown import find_touchdown, predict_crossing, value_tolerance
 from ..errors import ConfigError, ConvergenceError, Problem
 from ..progress import progress
 from .base import WORKFLOWS, WorkflowResult
@@ -40,7 +42,8 @@ if TYPE_CHECKING:  # the coupled loop (air bearing, sparse solvers) loads when t
 
 log = logging.getLogger(__name__)
 
-#: The search stops when the last flying power's minimum spacing is this close to the threshold (m).
+#: The search stops when the last flying power's minimum spacing is this close to the threshold (m),
+#: or closer where the spacing falls so slowly that this would be more than the power tolerance.
 SPACING_TOLERANCE = 0.05e-9
 
 PROTOCOL = Section("touchdown", "Touch-down protocol (spec §8.2).", (
@@ -202,7 +205,8 @@ def run_touchdown(case, protocol, model: CoupledTFC | None = None, heat_options=
             # where a flying point at or below it exists
             a, b = res.bracket
             fa = known.get(a)
-            close = fa is not None and value_tol is not None and fa - threshold <= value_tol
+            vt = value_tolerance(value_tol, protocol.tolerance, a, known)
+            close = fa is not None and vt is not None and fa - threshold <= vt
             narrow = value_tol is None and b - a <= protocol.tolerance * (1 + 1e-9)
             td_power = a if (close or narrow) else res.power
             td_point = path.points[td_power]
