@@ -390,6 +390,49 @@ def test_the_docs_page_lists_every_protocol_key_as_the_schema_says():
         assert row in page, f"docs/dynamic_touchdown.md is stale for {f.key}: regenerate its settings table"
 
 
+def _equilibria(min_spacing_nm: dict[float, float | None]) -> dict:
+    from types import SimpleNamespace
+
+    return {P: SimpleNamespace(static=SimpleNamespace(min_spacing=None if h is None else h * 1e-9))
+            for P, h in min_spacing_nm.items()}
+
+
+def test_the_runs_go_to_the_engine_closest_to_the_disk_first():
+    from tfc.workflows.dynamic_touchdown import longest_first
+
+    # in contact (smallest spacing: the slowest runs) first; equal spacings: the higher power first
+    pts = _equilibria({0.0: 8.0, 0.04: 5.0, 0.08: 1.0, 0.12: 0.2, 0.16: 0.2, 0.02: 6.5})
+    assert longest_first(pts) == [0.16, 0.12, 0.08, 0.04, 0.02, 0.0]
+    assert longest_first(_equilibria({0.0: None, 0.01: 3.0, 0.02: None})) == [0.01, 0.02, 0.0]
+    assert longest_first({}) == []
+
+
+def test_the_dynamic_runs_are_submitted_longest_first_and_keyed_by_power(tmp_path, monkeypatch):
+    from types import SimpleNamespace
+
+    import tfc.workflows.dynamic_touchdown as dt
+    import tfc.workflows.engines as engines
+    import tfc.workflows.outputs as outputs
+
+    submitted = []
+
+    class Recorder:
+        def run(self, tasks, on_result):
+            submitted.extend(t["case_id"] for t in tasks)
+            for t in reversed(tasks):                     # any completion order
+                on_result({"case_id": t["case_id"], "status": "ok", "run_dir": t["case_id"]})
+
+    monkeypatch.setattr(engines, "make_engine", lambda *a, **k: Recorder())
+    monkeypatch.setattr(outputs, "point_arrays", lambda pt: {"h": np.zeros(1)})
+    rec = SimpleNamespace(path=tmp_path, write_npz=lambda name, **a: tmp_path / name)
+    plan_ = SimpleNamespace(dynamics={}, case_src="builtin:femto-tfc", overrides={}, base_dir=tmp_path,
+                            display={"engine": "process", "jobs": 2, "scheduler": ""})
+    pts = _equilibria({0.0: 8.0, 0.05: 2.0, 0.1: 0.3})
+    out = dt._dynamic_runs(rec, plan_, pts, "")
+    assert submitted == ["100mW", "50mW", "0mW"]
+    assert {P: o["case_id"] for P, o in out.items()} == {0.0: "0mW", 0.05: "50mW", 0.1: "100mW"}
+
+
 def test_refined_powers_bracket_the_static_touchdown_power():
     from tfc.config.loader import validate_table
     from tfc.workflows.dynamic_touchdown import PROTOCOL, refined_powers
