@@ -6,6 +6,10 @@ Defaults are the issue's target: 10 powers, 0.3 ms simulated per power (after 0.
 at 128 x 128, serial and on 2 workers (goal: <= 15 min on 2 cores, and >= 40 coupled steps/s per
 core). One JSON line per figure: ``name, value, unit, grid, engine, workers, powers, sim_time_ms`` (wall and
 CPU time — the machine is shared, so the CPU seconds and the load average go with the wall time).
+The balance of the workers: each power's run time (its record's start to end), the idle tail of
+the dynamics stage (the last run's end minus the one before it: one worker already idle) and the
+makespan that list scheduling of the measured run times gives in power order and in the engine's
+longest-first order (:func:`tfc.workflows.dynamic_touchdown.longest_first`).
 
     .venv/bin/python benchmarks/dynamic_touchdown.py [--grid 128] [--powers 10] [--sim-time-ms 0.3]
         [--engines serial,process] [--jobs 2] [--coupling-stop correction|contraction]
@@ -33,6 +37,43 @@ def _cpu_s() -> float:
     own = resource.getrusage(resource.RUSAGE_SELF)
     kids = resource.getrusage(resource.RUSAGE_CHILDREN)
     return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _run_span(run_dir: str) -> tuple[float, float]:
+    """(start, end) of a run record, POSIX seconds."""
+    from datetime import datetime
+
+    m = json.loads((Path(run_dir) / "manifest.json").read_text())
+    return datetime.fromisoformat(m["started_utc"]).timestamp(), datetime.fromisoformat(m["ended_utc"]).timestamp()
+
+
+def list_schedule(durations, workers: int) -> float:
+    """Makespan of running ``durations`` in this order on ``workers`` (each next one to the first
+    free worker, as a process pool takes its queue)."""
+    free = [0.0] * max(1, workers)
+    for d in durations:
+        i = free.index(min(free))
+        free[i] += d
+    return max(free)
+
+
+def balance_figures(summary, workers: int) -> list[tuple[str, object, str]]:
+    """Per-power run times and the schedule figures of the docstring, from the run records
+    (``summary``: the curve's summary.json)."""
+    spans = {k: _run_span(v) for k, v in (summary.get("power_runs") or {}).items()}   # keys: f"{mW:g}"
+    if not spans:
+        return []
+    dur = {k: e - s for k, (s, e) in spans.items()}
+    ends = sorted(e for _, e in spans.values())
+    spacing = {f"{r['power_mW']:g}": r.get("static_min_spacing_nm") for r in summary["rows"]}
+    by_power = sorted(dur, key=float)
+    lpt = sorted(by_power, key=lambda k: (spacing.get(k) if spacing.get(k) is not None else float("inf"), -float(k)))
+    return [("dynamics_run_s_by_power", {k: round(dur[k], 1) for k in by_power}, "s"),
+            ("dynamics_runs_sum_s", sum(dur.values()), "s"),
+            ("dynamics_tail_idle_s", ends[-1] - ends[-2] if len(ends) > 1 else 0.0, "s"),
+            ("schedule_makespan_power_order_s", list_schedule([dur[k] for k in by_power], workers), "s"),
+            ("schedule_makespan_longest_first_s", list_schedule([dur[k] for k in lpt], workers), "s"),
+            ("schedule_lower_bound_s", max(sum(dur.values()) / max(1, workers), max(dur.values())), "s")]
 
 
 def main(argv=None) -> int:
@@ -70,6 +111,8 @@ def main(argv=None) -> int:
             res = run_workflow(d, base_dir=base, out_root=out)
             wall, cpu = time.perf_counter() - t0, _cpu_s() - c0
             manifest = json.loads((Path(res.run_dir) / "manifest.json").read_text())
+            balance = balance_figures(json.loads((Path(res.run_dir) / "summary.json").read_text()),
+                                      a.jobs if engine != "serial" else 1)
         rows = [r for r in res.headline["rows"] if r.get("status") == "ok"]
         common = {"grid": grid, "engine": engine, "workers": a.jobs if engine != "serial" else 1,
                   "powers": a.powers, "sim_time_ms": a.sim_time_ms, "coupling_stop": a.coupling_stop}
@@ -83,7 +126,7 @@ def main(argv=None) -> int:
                    ("coupled_steps_per_s_min", float(np.min([r["steps_per_s"] for r in rows])) if rows else None,
                     "steps/s"),
                    ("dynamic_touchdown_power", res.headline["dynamic_touchdown_power_mW"], "mW"),
-                   ("static_touchdown_power", res.headline["static_touchdown_power_mW"], "mW")]
+                   ("static_touchdown_power", res.headline["static_touchdown_power_mW"], "mW"), *balance]
         for name, value, unit in figures:
             sys.stdout.write(json.dumps({"name": name, "value": value, "unit": unit, **common}) + "\n")
             sys.stdout.flush()
