@@ -19,7 +19,14 @@ when that has contact or adhesion; femto-mtp's has none, ``static_solver`` and
 ``case_contact_model`` say which), and :func:`~tfc.assembly.coupled_slider` builds the slider.
 
     .venv/bin/python benchmarks/dynamics.py [--grids 128,256] [--steps 200] [--dt-ns 100]
-        [--coupling-stop correction|contraction]
+        [--coupling-stop correction|contraction] [--competitor]
+
+``--competitor`` (issue 18: the same steps/s with and without a competing process on the other
+core): after the warm-up the timed run is made twice from the same state — once alone, once while a
+CPU-bound process (a pure-Python busy loop, no BLAS) runs pinned to another core than this
+process — and each gives its line, with ``competitor`` false/true, the cores this process and the
+competitor were pinned to, and ``steps_per_s_ratio`` (with / alone) on the second. On a shared
+machine the load average of each line says what else ran.
 """
 from __future__ import annotations
 
@@ -28,6 +35,7 @@ import dataclasses
 import json
 import os
 import resource
+import subprocess
 import sys
 import time
 
@@ -68,6 +76,33 @@ def build(n: int, target_gap: float):
     return cs, res, amp, type(ab).__name__, case.interface.contact_model
 
 
+def pin_cores() -> tuple[int | None, int | None]:
+    """Pin this process to its first allowed core; returns (that core, another allowed core for the
+    competitor), or (None, None) without Linux affinity or with a single core (nothing pinned)."""
+    try:
+        cores = sorted(os.sched_getaffinity(0))
+        if len(cores) >= 2:
+            os.sched_setaffinity(0, {cores[0]})
+            return cores[0], cores[1]
+    except (AttributeError, OSError):
+        pass
+    return None, None
+
+
+def start_competitor(core: int | None) -> subprocess.Popen:
+    """A CPU-bound process (a pure-Python busy loop: no BLAS, no memory traffic), pinned to ``core``."""
+    proc = subprocess.Popen([sys.executable, "-c", "while True:\n    pass"])
+    if core is not None:
+        os.sched_setaffinity(proc.pid, {core})
+    time.sleep(0.2)                            # the busy loop runs before the timing starts
+    return proc
+
+
+def stop_competitor(proc: subprocess.Popen) -> None:
+    proc.terminate()
+    proc.wait(timeout=10)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--grids", default="128,256")
@@ -77,6 +112,8 @@ def main(argv=None) -> int:
     ap.add_argument("--target-gap-nm", type=float, default=0.5)
     ap.add_argument("--coupling-stop", default="correction", choices=("correction", "contraction"),
                     help="when a step's coupling iteration ends (tfc.dynamics.newmark, [dynamics] coupling_stop)")
+    ap.add_argument("--competitor", action="store_true",
+                    help="time the run alone and with a CPU-bound process on the other core (issue 18)")
     a = ap.parse_args(argv)
     dt = a.dt_ns * 1e-9
     for n in (int(x) for x in a.grids.split(",")):
@@ -85,27 +122,50 @@ def main(argv=None) -> int:
         cs.newmark = dataclasses.replace(cs.newmark, stop=a.coupling_stop)     # as [dynamics] coupling_stop does
         setup_s = time.perf_counter() - t0
         cs.run(a.warmup * dt, dt)            # first factorizations and contact compliances
-        c0 = time.process_time()
-        r = cs.run(a.steps * dt, dt)
-        cpu = time.process_time() - c0          # this process's CPU time: the one-core figure on a shared machine
-        h = r.history
-        contact = h["contact_force"][1:]
-        out = {"grid": f"{n}x{n}", "steps": r.steps, "dt_ns": a.dt_ns, "wall_s": r.wall_s,
-               "steps_per_s": r.steps / r.wall_s, "cpu_s": cpu, "steps_per_cpu_s": r.steps / cpu,
-               "load_average_1min": os.getloadavg()[0], "airbearing_s": r.timings["airbearing"],
-               "interface_s": r.timings["interface"], "integration_s": r.timings["integration"],
-               "mean_iterations_per_step": float(np.mean(h["iterations"][1:])),
-               "reynolds_factorizations": r.reynolds_factorizations,
-               "contact_steps": int(np.count_nonzero(contact > 0)),
-               "mean_contact_force_mN": float(np.mean(contact)) * 1e3,
-               "protrusion_nm": amp * 1e9, "static_transducer_fh_nm": res.poi_fh[0] * 1e9,
-               "static_solver": static_solver, "case_contact_model": case_contact,
-               "coupling_stop": a.coupling_stop,
-               "setup_s": setup_s,
-               "peak_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
-        sys.stdout.write(json.dumps(out) + "\n")
-        sys.stdout.flush()
+        if not a.competitor:
+            emit(timed(cs, a.steps, dt), n, a, res, amp, static_solver, case_contact, setup_s)
+            continue
+        own, other = pin_cores()                # both timed runs on the same core
+        info = {"benchmark_core": own, "competitor_core": other}
+        alone = timed(cs, a.steps, dt)        # each run starts from the reference: the same steps
+        emit(alone, n, a, res, amp, static_solver, case_contact, setup_s, competitor=False, **info)
+        proc = start_competitor(other)
+        try:
+            loaded = timed(cs, a.steps, dt)
+        finally:
+            stop_competitor(proc)
+        emit(loaded, n, a, res, amp, static_solver, case_contact, setup_s, competitor=True, **info,
+             steps_per_s_ratio=(loaded[0].steps / loaded[0].wall_s) / (alone[0].steps / alone[0].wall_s))
     return 0
+
+
+def timed(cs, steps: int, dt: float):
+    """``steps`` coupled steps of ``dt``: (run result, CPU seconds of this process, 1-min load average)."""
+    c0 = time.process_time()
+    r = cs.run(steps * dt, dt)
+    return r, time.process_time() - c0, os.getloadavg()[0]
+
+
+def emit(measured, n, a, res, amp, static_solver, case_contact, setup_s, **extra) -> None:
+    """One JSON line of a timed run."""
+    r, cpu, load = measured
+    h = r.history
+    contact = h["contact_force"][1:]
+    out = {"grid": f"{n}x{n}", "steps": r.steps, "dt_ns": a.dt_ns, "wall_s": r.wall_s,
+           "steps_per_s": r.steps / r.wall_s, "cpu_s": cpu, "steps_per_cpu_s": r.steps / cpu,
+           "load_average_1min": load, "airbearing_s": r.timings["airbearing"],
+           "interface_s": r.timings["interface"], "integration_s": r.timings["integration"],
+           "mean_iterations_per_step": float(np.mean(h["iterations"][1:])),
+           "reynolds_factorizations": r.reynolds_factorizations,
+           "contact_steps": int(np.count_nonzero(contact > 0)),
+           "mean_contact_force_mN": float(np.mean(contact)) * 1e3,
+           "protrusion_nm": amp * 1e9, "static_transducer_fh_nm": res.poi_fh[0] * 1e9,
+           "static_solver": static_solver, "case_contact_model": case_contact,
+           "coupling_stop": a.coupling_stop,
+           "setup_s": setup_s,
+           "peak_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, **extra}
+    sys.stdout.write(json.dumps(out) + "\n")
+    sys.stdout.flush()
 
 
 if __name__ == "__main__":
