@@ -19,14 +19,15 @@ when that has contact or adhesion; femto-mtp's has none, ``static_solver`` and
 ``case_contact_model`` say which), and :func:`~tfc.assembly.coupled_slider` builds the slider.
 
     .venv/bin/python benchmarks/dynamics.py [--grids 128,256] [--steps 200] [--dt-ns 100]
-        [--coupling-stop correction|contraction] [--competitor]
+        [--coupling-stop correction|contraction] [--competitor [--rounds N]]
 
 ``--competitor`` (issue 18: the same steps/s with and without a competing process on the other
 core): after the warm-up the timed run is made twice from the same state — once alone, once while a
 CPU-bound process (a pure-Python busy loop, no BLAS) runs pinned to another core than this
 process — and each gives its line, with ``competitor`` false/true, the cores this process and the
-competitor were pinned to, and ``steps_per_s_ratio`` (with / alone) on the second. On a shared
-machine the load average of each line says what else ran.
+competitor were pinned to, and ``steps_per_s_ratio`` (with / alone) on the second; ``--rounds``
+pairs alternate. On a shared machine the load average of each line says what else ran (others'
+processes then share the benchmark's core too).
 """
 from __future__ import annotations
 
@@ -114,6 +115,7 @@ def main(argv=None) -> int:
                     help="when a step's coupling iteration ends (tfc.dynamics.newmark, [dynamics] coupling_stop)")
     ap.add_argument("--competitor", action="store_true",
                     help="time the run alone and with a CPU-bound process on the other core (issue 18)")
+    ap.add_argument("--rounds", type=int, default=1, help="--competitor: alone/with-competitor pairs")
     a = ap.parse_args(argv)
     dt = a.dt_ns * 1e-9
     for n in (int(x) for x in a.grids.split(",")):
@@ -127,15 +129,16 @@ def main(argv=None) -> int:
             continue
         own, other = pin_cores()                # both timed runs on the same core
         info = {"benchmark_core": own, "competitor_core": other}
-        alone = timed(cs, a.steps, dt)        # each run starts from the reference: the same steps
-        emit(alone, n, a, res, amp, static_solver, case_contact, setup_s, competitor=False, **info)
-        proc = start_competitor(other)
-        try:
-            loaded = timed(cs, a.steps, dt)
-        finally:
-            stop_competitor(proc)
-        emit(loaded, n, a, res, amp, static_solver, case_contact, setup_s, competitor=True, **info,
-             steps_per_s_ratio=(loaded[0].steps / loaded[0].wall_s) / (alone[0].steps / alone[0].wall_s))
+        for k in range(a.rounds):               # alternating, so that a drift of the machine's load shows
+            alone = timed(cs, a.steps, dt)    # each run starts from the reference: the same steps
+            emit(alone, n, a, res, amp, static_solver, case_contact, setup_s, competitor=False, round=k, **info)
+            proc = start_competitor(other)
+            try:
+                loaded = timed(cs, a.steps, dt)
+            finally:
+                stop_competitor(proc)
+            emit(loaded, n, a, res, amp, static_solver, case_contact, setup_s, competitor=True, round=k, **info,
+                 steps_per_s_ratio=(loaded[0].steps / loaded[0].wall_s) / (alone[0].steps / alone[0].wall_s))
     return 0
 
 
