@@ -47,6 +47,9 @@ class RecycledGMRES:
     def __init__(self, keep: int = 8, restart: int = 12):
         self.keep, self.restart = int(keep), int(restart)
         self._U: list[np.ndarray] = []
+        # the Arnoldi and preconditioned vectors (V, Z) of _cycle, kept between solves: allocating
+        # them afresh (2 × 13 vectors, 3.2 MB at 128²) cost ~0.5 ms of a ~4 ms solve in page faults
+        self._basis: tuple[np.ndarray, np.ndarray] | None = None
         self.preconditioner_calls = 0
         #: max-norm of the true residual :math:`b - Ax` of the last :meth:`solve` (what the Newton
         #: step leaves of the linear residual: its nonlinear residual is this plus O(|x|²))
@@ -146,13 +149,14 @@ class RecycledGMRES:
         m = self.restart
         beta = float(np.sqrt(r0 @ r0))
         n = r0.size
-        V = np.empty((m + 1, n))
-        Z = np.empty((m, n))
+        if self._basis is None or self._basis[1].shape != (m, n):
+            self._basis = (np.empty((m + 1, n)), np.empty((m, n)))
+        V, Z = self._basis                          # overwritten before read; the result is y @ Z, a new array
         H = np.zeros((m + 1, m))
         cs, sn = np.zeros(m), np.zeros(m)
         g = np.zeros(m + 1)
         g[0] = beta
-        V[0] = r0 / beta
+        np.divide(r0, beta, out=V[0])
         k = 0
         for j in range(m):
             Z[j] = psolve(V[j])
@@ -166,7 +170,7 @@ class RecycledGMRES:
                 H[: j + 1, j] += h
             H[j + 1, j] = float(np.sqrt(w @ w))
             if H[j + 1, j] > 0.0:
-                V[j + 1] = w / H[j + 1, j]
+                np.divide(w, H[j + 1, j], out=V[j + 1])
             for i in range(j):                      # the previous Givens rotations
                 t = cs[i] * H[i, j] + sn[i] * H[i + 1, j]
                 H[i + 1, j] = -sn[i] * H[i, j] + cs[i] * H[i + 1, j]
