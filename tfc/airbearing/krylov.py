@@ -48,7 +48,7 @@ class RecycledGMRES:
         self.keep, self.restart = int(keep), int(restart)
         self._U: list[np.ndarray] = []
         # the Arnoldi and preconditioned vectors (V, Z) of _cycle, kept between solves: allocating
-        # them afresh (2 × 13 vectors, 3.2 MB at 128²) cost ~0.5 ms of a ~4 ms solve in page faults
+        # them afresh (2 × 13 vectors, 3.2 MB at 128²) cost 0.3–0.8 ms of a 2.5–5 ms solve there
         self._basis: tuple[np.ndarray, np.ndarray] | None = None
         self.preconditioner_calls = 0
         #: max-norm of the true residual :math:`b - Ax` of the last :meth:`solve` (what the Newton
