@@ -25,7 +25,8 @@ when that has contact or adhesion; femto-mtp's has none, ``static_solver`` and
 core): after the warm-up the timed run is made twice from the same state — once alone, once while a
 CPU-bound process (a pure-Python busy loop, no BLAS) runs pinned to another core than this
 process — and each gives its line, with ``competitor`` false/true, the cores this process and the
-competitor were pinned to, and ``steps_per_s_ratio`` (with / alone) on the second; ``--rounds``
+competitor were pinned to, and ``steps_per_s_ratio`` and ``steps_per_cpu_s_ratio`` (with / alone:
+wall, and CPU time of this process) on the second; ``--rounds``
 pairs alternate. On a shared machine the load average of each line says what else ran (others'
 processes then share the benchmark's core too).
 """
@@ -138,7 +139,8 @@ def main(argv=None) -> int:
             finally:
                 stop_competitor(proc)
             emit(loaded, n, a, res, amp, static_solver, case_contact, setup_s, competitor=True, round=k, **info,
-                 steps_per_s_ratio=(loaded[0].steps / loaded[0].wall_s) / (alone[0].steps / alone[0].wall_s))
+                 steps_per_s_ratio=(loaded[0].steps / loaded[0].wall_s) / (alone[0].steps / alone[0].wall_s),
+                 steps_per_cpu_s_ratio=alone[1] / loaded[1])
     return 0
 
 
