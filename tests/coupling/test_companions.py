@@ -82,3 +82,70 @@ def test_a_worker_process_runs_the_calls_itself():
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
         pids = pool.submit(_in_worker).result()
     assert len(set(pids)) == 1 and os.getpid() not in pids
+
+
+def _cold(comp, power):
+    """The companion's equilibrium at ``power`` by its own power continuation from a cold start."""
+    from tfc.coupling.continuation import PowerPath
+
+    path = PowerPath(comp.detached())
+    for P in (0.0, 0.5 * power, power):
+        pt = path.solve(P)
+    return pt
+
+
+def _assert_warm_is_cold(model, check, power):
+    """Each companion of the estimate (warm-started from the fine equilibrium and its Aitken factor)
+    converges to the equilibrium a cold start on the companion reaches, within the coupling tolerance."""
+    from tfc.coupling.resolution import quantities
+
+    pt = model.equilibrium(power)
+    est = check.estimate(pt)
+    c = model.case.coupling
+    for name, comp in check.companions.items():
+        for level, which in (("coarse", comp), ("middle", check.middles.get(name))):
+            if which is None:
+                continue
+            warm = est[name][level]
+            cold = quantities(_cold(which, power))
+            assert abs(warm["fh_transducer_nm"] - cold["fh_transducer_nm"]) <= c.fh_tolerance * 1e9
+            assert abs(warm["min_spacing_nm"] - cold["min_spacing_nm"]) <= c.fh_tolerance * 1e9
+            assert abs(warm["pitch_urad"] - cold["pitch_urad"]) <= c.pitch_tolerance * 1e6
+            assert 2 <= est[name]["coupling_iterations"][level] <= c.max_iterations
+    return pt, est
+
+
+def test_warm_companions_converge_to_the_cold_started_ones(model):
+    check = GridCheck.from_case(model)
+    check.jobs = 1
+    _assert_warm_is_cold(model, check, 0.02)
+
+
+def test_the_fine_loops_aitken_factor_starts_the_companion(model):
+    """The warm start carries the fine loop's last relaxation factor: the companion's first
+    relaxed step uses it instead of the configured first factor (and needs no more iterations)."""
+    from tfc.coupling.resolution import _on_grid
+
+    pt = model.equilibrium(0.02)
+    comp = model.companion(grid=(17, 17), body=model.body)
+    warm = _on_grid(pt, comp.grid)
+    assert warm.history == pt.history and len(pt.history) >= 2
+    carried = comp.detached().equilibrium(0.02, warm)
+    assert pt.history[-2]["omega"] != model.case.coupling.relaxation_factor
+    assert carried.history[0]["omega"] == pt.history[-2]["omega"]
+    warm.history = []
+    first = comp.detached().equilibrium(0.02, warm)
+    assert first.history[0]["omega"] == model.case.coupling.relaxation_factor
+    assert carried.iterations <= first.iterations
+
+
+@pytest.mark.slow
+def test_warm_fe_companion_converges_to_the_cold_started_one():
+    """The FE-mesh companion (a coarser body on the fine air-bearing grid) the same way."""
+    body = coupled_loop(load_case("builtin:femto-tfc", {
+        "solver.grid_nx": 25, "solver.grid_ny": 25, "body.overrides": {"mesh_resolution": 0.707},
+        "coupling.grid_check": "body"}))
+    check = GridCheck.from_case(body)
+    check.jobs = 1
+    assert "body" in check.companions
+    _assert_warm_is_cold(body, check, 0.04)

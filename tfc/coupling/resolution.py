@@ -49,16 +49,22 @@ The error of a *difference* between two results on the same discretization (heat
 A minus baseline B) is estimated the same way from the differences, ``|Δ_f − Δ_c| / (r^p − 1)``:
 most of the discretization error cancels in it.
 
-Companion solves start from the fine equilibrium (its protrusion and pressure interpolated
-onto the coarse grid), so they take few coupling iterations and do not need a power
-continuation of their own. A companion that crashes or does not converge is reported as such
-and never fails the run.
+Companion solves start from the fine equilibrium (its attitude, its protrusion and pressure
+interpolated onto the coarse grid, and the last Aitken factor of its coupling loop), so they
+take few coupling iterations and do not need a power continuation of their own: the
+companion's loop is the fine one on another discretization, with nearly the same contraction,
+so the fine loop's factor makes the first relaxed step land close to the companion's own fixed
+point (the quick start's four companions at touch-down: 5, 4, 5, 5 coupling iterations from the
+first factor 1.0, 3, 3, 4, 3 from the fine loop's; the converged companion is the one a cold
+start by power continuation reaches, within the coupling tolerance,
+``tests/coupling/test_companions.py``). A companion that crashes or does not converge is
+reported as such and never fails the run.
 """
 from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any, Mapping, Sequence
 
@@ -118,20 +124,23 @@ def quantities(point) -> dict[str, float]:
 @dataclass
 class _Warm:
     """A fine equilibrium seen on a coarser grid: what :meth:`CoupledTFC.equilibrium` needs
-    of a warm start (its static attitude and pressure, and its protrusion)."""
+    of a warm start (its static attitude and pressure, its protrusion, and the history of its
+    coupling loop, whose last Aitken factor starts the companion's relaxation)."""
 
     static: Any
     protrusion: np.ndarray
+    history: list = field(default_factory=list)
 
 
 def _on_grid(point, grid) -> _Warm:
     g = point.static.grid
-    X, Y = grid.mesh()
+    history = list(getattr(point, "history", None) or [])
     if g.shape == grid.shape and np.array_equal(g.x, grid.x) and np.array_equal(g.y, grid.y):
-        return _Warm(point.static, point.protrusion)
+        return _Warm(point.static, point.protrusion, history)
+    X, Y = grid.mesh()
     s = point.static
     static = replace(s, pressure=g.interpolate(s.pressure, X, Y)) if hasattr(s, "__dataclass_fields__") else s
-    return _Warm(static, g.interpolate(point.protrusion, X, Y))
+    return _Warm(static, g.interpolate(point.protrusion, X, Y), history)
 
 
 class GridCheck:
@@ -254,8 +263,9 @@ class GridCheck:
         the caller run while the companions solve (:func:`~tfc.coupling.companions.run_independent`).
 
         Returns ``{"fine": {...}, "<component>": {"discretization", "ratio", "coarse": {...},
-        "error": {...}} (or ``"failed"``/``"unavailable"``: reason), "error_<q>": the sum over
-        the components (None if a companion failed)}``.
+        "error": {...}, "coupling_iterations": {"coarse": n[, "middle": m]}} (or
+        ``"failed"``/``"unavailable"``: reason), "error_<q>": the sum over the components (None
+        if a companion failed)}``.
         """
         fine = quantities(point)
         out: dict[str, Any] = {"power_mW": point.power * 1e3, "order": self.order, "fine": fine}
@@ -266,12 +276,17 @@ class GridCheck:
             return comp.grid.describe() if name == "air_bearing" else f"{comp.body.dofs} FE dofs"
 
         def solve(name, comp):
+            """``(quantities, coupling iterations)`` of the companion at the point's power (its
+            failure message where it crashes or does not converge)."""
             try:
-                return quantities(comp.equilibrium(point.power, _on_grid(point, comp.grid), heat_options=heat_options))
+                pt = comp.equilibrium(point.power, _on_grid(point, comp.grid), heat_options=heat_options)
             except (CrashError, ConvergenceError) as exc:
                 log.warning("grid check (%s, %s) at %.4g mW failed: %s", name, label(name, comp),
                             point.power * 1e3, exc)
                 return str(exc).splitlines()[0]
+            log.info("grid check (%s, %s) at %.4g mW: %d coupling iterations", name, label(name, comp),
+                     point.power * 1e3, pt.iterations)
+            return quantities(pt), pt.iterations
 
         # the companions' solves are independent (each on its own copy of the solver caches):
         # they run side by side on the local cores, with the same numbers as one after another
@@ -288,10 +303,14 @@ class GridCheck:
                 out[name] = {"discretization": label(name, comp), "ratio": r, "failed": coarse}
                 complete = False
                 continue
+            coarse, its = coarse
             err = {q: richardson_error(fine[q], coarse[q], r, p) for q in QUANTITIES}
-            entry = {"discretization": label(name, comp), "ratio": r, "order": p, "coarse": coarse, "error": err}
+            entry = {"discretization": label(name, comp), "ratio": r, "order": p, "coarse": coarse, "error": err,
+                     "coupling_iterations": {"coarse": its}}
             mid_comp = self.middles.get(name)
             mid = None if mid_comp is None else solved[name, id(mid_comp)]
+            if isinstance(mid, tuple):
+                mid, entry["coupling_iterations"]["middle"] = mid
             if isinstance(mid, dict):   # three levels: the observed order replaces the assumed one
                 s = self.steps[name]
                 obs = {q: observed_richardson(fine[q], mid[q], coarse[q], s, p) for q in QUANTITIES}
