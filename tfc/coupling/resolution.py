@@ -121,6 +121,46 @@ def quantities(point) -> dict[str, float]:
             "peak_protrusion_nm": float(np.max(point.protrusion)) * 1e9, "pitch_urad": s.pitch * 1e6}
 
 
+class _MeshCompanion:
+    """An FE-mesh companion (the loop on a coarser FE body, the fine air-bearing grid) whose body is
+    assembled where it is first solved: inside the worker process of the first estimate, side by
+    side with the other companions instead of before them (the quick start's two coarse bodies,
+    1.7 CPU s of assembly), and here, once, before a later estimate forks its workers (which then
+    inherit it). The mesh is built (or read from its cache) at once: it checks the element
+    aspect limit and gives the DOF count the estimate's ratios need."""
+
+    def __init__(self, model, body_model):
+        from fem_models.mesh import build_mesh
+
+        self.model, self.body_model = model, body_model
+        self.dofs = 3 * int(build_mesh(body_model).mesh.p.shape[1])   # raises ConfigError like the body
+        self.grid = model.grid
+        self._built = None
+
+    def build(self):
+        """The companion :class:`~tfc.coupling.loop.CoupledTFC` (assembled at the first call)."""
+        if self._built is None:
+            from fem_models import SliderBody
+
+            fine = self.model.body
+            body = SliderBody(self.body_model, ambient_temperature=fine.ambient_temperature,
+                              reference_temperature=fine.reference_temperature,
+                              constraint=self.model.case.coupling.constraint, window=fine.window)
+            self._built = self.model.companion(grid=(self.model.grid.nx, self.model.grid.ny), body=body)
+        return self._built
+
+    @property
+    def built(self) -> bool:
+        return self._built is not None
+
+    def detached(self):
+        return self.build().detached()
+
+
+def _dofs(comp) -> int:
+    return int(comp.dofs if isinstance(comp, _MeshCompanion) else comp.body.dofs)
+
+
 @dataclass
 class _Warm:
     """A fine equilibrium seen on a coarser grid: what :meth:`CoupledTFC.equilibrium` needs
@@ -182,6 +222,7 @@ class GridCheck:
         self.middles: dict[str, Any] = {}       # levels = 3: the companion between fine and coarse
         self.steps: dict[str, float] = {}       # ... and the nominal ratio of each of its two steps
         self.ratios: dict[str, float] = {}
+        self._estimates = 0
         if mode in ("both", "air-bearing"):
             nx, ny = model.grid.nx, model.grid.ny
             g = (coarse_grid_size(nx, ratio), coarse_grid_size(ny, ratio))
@@ -201,7 +242,7 @@ class GridCheck:
             else:
                 r = (model.body.dofs / body.dofs) ** (1.0 / 3.0)
                 if r > 1.0:   # else the mesh cannot get coarser: no estimate from it
-                    self.companions["body"] = model.companion(grid=(model.grid.nx, model.grid.ny), body=body)
+                    self.companions["body"] = body
                     self.ratios["body"] = r
                     try:
                         mid = self._coarse_body((math.sqrt(factor),))[0] if self.levels == 3 else None
@@ -209,7 +250,7 @@ class GridCheck:
                         mid = None
                         log.warning("grid check: no middle FE companion (%s)", str(exc).splitlines()[-1])
                     if mid is not None and body.dofs < mid.dofs < model.body.dofs:
-                        self.middles["body"] = model.companion(grid=(model.grid.nx, model.grid.ny), body=mid)
+                        self.middles["body"] = mid
                         self.steps["body"] = math.sqrt(factor)
                 else:
                     self.unavailable["body"] = "the FE mesh does not get coarser"
@@ -223,21 +264,16 @@ class GridCheck:
         return cls(model, c.grid_check, c.grid_check_ratio, c.grid_check_order,
                    getattr(c, "grid_check_order_body", None), getattr(c, "grid_check_levels", 2))
 
-    def _coarse_body(self, factors=None):
-        """``(body, factor)``: the FE body with element sizes × the first of ``factors`` (default
-        r, then √r where × r breaks the mesh's element aspect limit) that makes a valid mesh (the
-        two-level effective ratio is measured from the DOF counts either way)."""
-        from fem_models import SliderBody
-
-        fine = self.model.body
-        bm = fine.body
+    def _coarse_body(self, factors=None) -> tuple[_MeshCompanion, float]:
+        """``(companion, factor)``: the loop on the FE body with element sizes × the first of
+        ``factors`` (default r, then √r where × r breaks the mesh's element aspect limit) that
+        makes a valid mesh (the two-level effective ratio is measured from the DOF counts either
+        way); its body is assembled at its first solve (:class:`_MeshCompanion`)."""
+        bm = self.model.body.body
         err = None
         for factor in factors or (self.ratio, self.ratio ** 0.5):
             try:
-                return SliderBody(bm.with_resolution(bm.mesh.resolution / factor),
-                                  ambient_temperature=fine.ambient_temperature,
-                                  reference_temperature=fine.reference_temperature,
-                                  constraint=self.model.case.coupling.constraint, window=fine.window), factor
+                return _MeshCompanion(self.model, bm.with_resolution(bm.mesh.resolution / factor)), factor
             except ConfigError as exc:
                 err = exc
         raise err
@@ -251,9 +287,9 @@ class GridCheck:
         if "air_bearing" in self.middles:
             out["air_bearing_middle_grid"] = self.middles["air_bearing"].grid.describe()
         if "body" in self.companions:
-            out["body_dofs"] = int(self.companions["body"].body.dofs)
+            out["body_dofs"] = _dofs(self.companions["body"])
         if "body" in self.middles:
-            out["body_middle_dofs"] = int(self.middles["body"].body.dofs)
+            out["body_middle_dofs"] = _dofs(self.middles["body"])
         out["effective_ratios"] = dict(self.ratios)
         out.update({f"{k}_unavailable": v for k, v in self.unavailable.items()})
         return out
@@ -273,13 +309,15 @@ class GridCheck:
         complete = bool(self.companions)
 
         def label(name, comp):
-            return comp.grid.describe() if name == "air_bearing" else f"{comp.body.dofs} FE dofs"
+            return comp.grid.describe() if name == "air_bearing" else f"{_dofs(comp)} FE dofs"
 
         def solve(name, comp):
             """``(quantities, coupling iterations)`` of the companion at the point's power (its
             failure message where it crashes or does not converge)."""
             try:
-                pt = comp.equilibrium(point.power, _on_grid(point, comp.grid), heat_options=heat_options)
+                # each solve on its own copy of the companion's solver caches (detached here, in
+                # the process that solves it, where an FE-mesh companion's body is assembled)
+                pt = comp.detached().equilibrium(point.power, _on_grid(point, comp.grid), heat_options=heat_options)
             except (CrashError, ConvergenceError) as exc:
                 log.warning("grid check (%s, %s) at %.4g mW failed: %s", name, label(name, comp),
                             point.power * 1e3, exc)
@@ -292,8 +330,13 @@ class GridCheck:
         # they run side by side on the local cores, with the same numbers as one after another
         runs = [(name, comp) for name, c in self.companions.items()
                 for comp in (c, self.middles.get(name)) if comp is not None]
+        if self._estimates:   # a later estimate: the FE-mesh companions assembled here, once, for all
+            for _, comp in runs:
+                if isinstance(comp, _MeshCompanion):
+                    comp.build()
+        self._estimates += 1
         solved = dict(zip(((name, id(comp)) for name, comp in runs),
-                          run_independent([partial(solve, name, comp.detached()) for name, comp in runs],
+                          run_independent([partial(solve, name, comp) for name, comp in runs],
                                           self.jobs, meanwhile)))
 
         for name, comp in self.companions.items():
