@@ -95,8 +95,8 @@ def _cold(comp, power):
 
 
 def _assert_warm_is_cold(model, check, power):
-    """Each companion of the estimate (warm-started from the fine equilibrium and its Aitken factor)
-    converges to the equilibrium a cold start on the companion reaches, within the coupling tolerance."""
+    """Each companion of the estimate (warm-started from the fine equilibrium) converges to the
+    equilibrium a cold start on the companion reaches, within the coupling tolerance."""
     from tfc.coupling.resolution import quantities
 
     pt = model.equilibrium(power)
@@ -119,24 +119,6 @@ def test_warm_companions_converge_to_the_cold_started_ones(model):
     check = GridCheck.from_case(model)
     check.jobs = 1
     _assert_warm_is_cold(model, check, 0.02)
-
-
-def test_the_fine_loops_aitken_factor_starts_the_companion(model):
-    """The warm start carries the fine loop's last relaxation factor: the companion's first
-    relaxed step uses it instead of the configured first factor (and needs no more iterations)."""
-    from tfc.coupling.resolution import _on_grid
-
-    pt = model.equilibrium(0.02)
-    comp = model.companion(grid=(17, 17), body=model.body)
-    warm = _on_grid(pt, comp.grid)
-    assert warm.history == pt.history and len(pt.history) >= 2
-    carried = comp.detached().equilibrium(0.02, warm)
-    assert pt.history[-2]["omega"] != model.case.coupling.relaxation_factor
-    assert carried.history[0]["omega"] == pt.history[-2]["omega"]
-    warm.history = []
-    first = comp.detached().equilibrium(0.02, warm)
-    assert first.history[0]["omega"] == model.case.coupling.relaxation_factor
-    assert carried.iterations <= first.iterations
 
 
 @pytest.mark.slow

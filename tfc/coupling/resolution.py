@@ -50,21 +50,23 @@ A minus baseline B) is estimated the same way from the differences, ``|Δ_f − 
 most of the discretization error cancels in it.
 
 Companion solves start from the fine equilibrium (its attitude, its protrusion and pressure
-interpolated onto the coarse grid, and the last Aitken factor of its coupling loop), so they
-take few coupling iterations and do not need a power continuation of their own: the
-companion's loop is the fine one on another discretization, with nearly the same contraction,
-so the fine loop's factor makes the first relaxed step land close to the companion's own fixed
-point (the quick start's four companions at touch-down: 5, 4, 5, 5 coupling iterations from the
-first factor 1.0, 3, 3, 4, 3 from the fine loop's; the converged companion is the one a cold
-start by power continuation reaches, within the coupling tolerance,
-``tests/coupling/test_companions.py``). A companion that crashes or does not converge is
-reported as such and never fails the run.
+interpolated onto the coarse grid), so they need no power continuation of their own; each
+converges to the equilibrium a cold start on its discretization reaches, within the coupling
+tolerance (``tests/coupling/test_companions.py``). They still take several coupling iterations
+(the quick start's four at touch-down: 5, 4, 5, 5, recorded as ``coupling_iterations``): a
+companion's fixed point lies a discretization error (0.03–0.17 nm of minimum spacing) from the
+fine one, ten times the loop's 0.01 nm tolerance. Starting their relaxation with the fine loop's
+last Aitken factor instead of the configured first one takes them there in 3–4, but the
+FH-change criterion then stops them up to 0.007 nm from their fixed points instead of ≤ 2.2e-4 nm
+(measured against solves to 1/100 of the tolerance), and the three-level estimate amplifies
+that: the quick start's ±3.83 mW became ±2.80 mW; so the factor starts at its configured value.
+A companion that crashes or does not converge is reported as such and never fails the run.
 """
 from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import partial
 from typing import Any, Mapping, Sequence
 
@@ -164,23 +166,21 @@ def _dofs(comp) -> int:
 @dataclass
 class _Warm:
     """A fine equilibrium seen on a coarser grid: what :meth:`CoupledTFC.equilibrium` needs
-    of a warm start (its static attitude and pressure, its protrusion, and the history of its
-    coupling loop, whose last Aitken factor starts the companion's relaxation)."""
+    of a warm start (its static attitude and pressure, and its protrusion; no loop history, so
+    the companion's relaxation starts at the configured factor: module docstring)."""
 
     static: Any
     protrusion: np.ndarray
-    history: list = field(default_factory=list)
 
 
 def _on_grid(point, grid) -> _Warm:
     g = point.static.grid
-    history = list(getattr(point, "history", None) or [])
     if g.shape == grid.shape and np.array_equal(g.x, grid.x) and np.array_equal(g.y, grid.y):
-        return _Warm(point.static, point.protrusion, history)
+        return _Warm(point.static, point.protrusion)
     X, Y = grid.mesh()
     s = point.static
     static = replace(s, pressure=g.interpolate(s.pressure, X, Y)) if hasattr(s, "__dataclass_fields__") else s
-    return _Warm(static, g.interpolate(point.protrusion, X, Y), history)
+    return _Warm(static, g.interpolate(point.protrusion, X, Y))
 
 
 class GridCheck:
