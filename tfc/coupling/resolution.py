@@ -151,10 +151,6 @@ class _MeshCompanion:
             self._built = self.model.companion(grid=(self.model.grid.nx, self.model.grid.ny), body=body)
         return self._built
 
-    @property
-    def built(self) -> bool:
-        return self._built is not None
-
     def detached(self):
         return self.build().detached()
 
