@@ -27,7 +27,15 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["BoxAssembler"]
+__all__ = ["BoxAssembler", "ROUNDOFF"]
+
+#: Entries of the elastic stiffness below this fraction of :math:`\sqrt{a_{ii}a_{jj}}` are
+#: round-off residues and left out (:meth:`BoxAssembler._blocks`): on a box mesh the element
+#: blocks of neighbouring elements of one material cancel in many couplings (e.g. the x–y block
+#: of two nodes on one x-edge), and the sums, 1e-16 of the diagonal, were 1.69M of the 10.06M
+#: nonzeros of femto-tfc's constrained stiffness at mesh 1.0; without them every product costs
+#: 17 % less and the operator changes by round-off only.
+ROUNDOFF = 1e-13
 
 _K1 = np.array([[1.0, -1.0], [-1.0, 1.0]])
 _G1 = np.array([[-0.5, -0.5], [0.5, 0.5]])   # [a, b] = ∫ N'_a N_b
@@ -101,19 +109,65 @@ class BoxAssembler:
             self._pattern = (indptr, (uniq % n).astype(np.int32), inv.ravel())
         return self._pattern
 
-    def _blocks(self, loc: np.ndarray, block: tuple[int, int]) -> sp.csr_matrix:
-        """The matrix with node-pair blocks ``loc`` (ne, 8, 8, *block) summed over elements:
-        rows ``block[0]*node + i``, columns ``block[1]*node + j`` (interleaved components)."""
+    def _scatter(self) -> sp.csr_matrix:
+        """The 0/1 matrix that sums the element entries (element major, then local pair) into
+        the pattern positions of :meth:`_pairs`: one sparse product per operator, the entries
+        summed in the order of the bincounts it replaces (the same numbers), 1.5x faster."""
+        if getattr(self, "_scatter_matrix", None) is None:
+            indptr, indices, inv = self._pairs()
+            order = np.argsort(inv, kind="stable").astype(np.int32)
+            qp = np.zeros(indices.size + 1, dtype=np.int64)
+            np.cumsum(np.bincount(inv, minlength=indices.size), out=qp[1:])
+            self._scatter_matrix = sp.csr_matrix((np.ones(inv.size), order, qp), shape=(indices.size, inv.size))
+        return self._scatter_matrix
+
+    def _blocks(self, loc: np.ndarray, block: tuple[int, int], drop: float = 0.0) -> sp.csr_matrix:
+        r"""The matrix with node-pair blocks ``loc`` (ne, 8, 8, *block) summed over elements:
+        rows ``block[0]*node + i``, columns ``block[1]*node + j`` (interleaved components),
+        built as CSR directly. ``drop`` > 0 (square blocks): entries
+        :math:`|a_{ij}| \le` ``drop`` :math:`\sqrt{a_{ii} a_{jj}}` are left out — round-off
+        residues of couplings that cancel between neighbouring elements (:meth:`elasticity`)."""
         indptr, indices, inv = self._pairs()
         nnz, (br, bc) = indices.size, block
-        flat = loc.reshape(inv.size, br * bc)
-        data = np.empty((nnz, br * bc))
-        for k in range(br * bc):
-            data[:, k] = np.bincount(inv, weights=flat[:, k], minlength=nnz)
+        data = self._scatter() @ loc.reshape(inv.size, br * bc)          # (nnz, br*bc)
         if block == (1, 1):
             return sp.csr_matrix((data[:, 0], indices, indptr), shape=(self.n, self.n))
-        return sp.bsr_matrix((data.reshape(nnz, br, bc), indices, indptr),
-                             shape=(br * self.n, bc * self.n)).tocsr()
+        dest, cols, ptr, rows = self._csr_layout(block)
+        data = data.reshape(nnz, br, bc)
+        if drop > 0:
+            diag = data[np.flatnonzero(rows == indices)]                     # (n, br, bc)
+            d = np.sqrt(np.abs(np.diagonal(diag, axis1=1, axis2=2)))         # (n, br)
+            thr = d[rows][:, :, None] * d[indices][:, None, :]
+            thr *= drop
+            data[np.abs(data) <= thr] = 0.0
+        vals = np.empty(nnz * br * bc)
+        vals[dest] = data.ravel()
+        if drop > 0:  # (eliminate_zeros compacts the index arrays in place: not the cached ones)
+            A = sp.csr_matrix((vals, cols.copy(), ptr.copy()), shape=(br * self.n, bc * self.n))
+            A.eliminate_zeros()
+            return A
+        return sp.csr_matrix((vals, cols, ptr), shape=(br * self.n, bc * self.n))
+
+    def _csr_layout(self, block: tuple[int, int]):
+        """``(dest, cols, indptr, rows)`` of the interleaved CSR matrix of node-pair blocks:
+        entry (k, r, c) of pattern position k (node row ``rows[k]``) goes to ``dest``; rows
+        ``br*i + r`` hold the (k, c) of node row i in order (computed once per block shape)."""
+        cache = self.__dict__.setdefault("_layouts", {})
+        if block not in cache:
+            indptr, indices, _ = self._pairs()
+            nnz, (br, bc) = indices.size, block
+            length = np.diff(indptr).astype(np.int64)
+            rows = np.repeat(np.arange(self.n), length)
+            start = br * bc * indptr[:-1].astype(np.int64)
+            dest = ((start[rows] + bc * (np.arange(nnz) - indptr[rows]))[:, None, None]
+                    + bc * length[rows][:, None, None] * np.arange(br)[None, :, None]
+                    + np.arange(bc)[None, None, :])
+            cols = np.empty(nnz * br * bc, dtype=np.int32)
+            cols[dest] = np.broadcast_to(bc * indices[:, None, None] + np.arange(bc, dtype=np.int32)[None, None, :],
+                                         (nnz, br, bc))
+            ptr = np.append((start[:, None] + bc * length[:, None] * np.arange(br)[None, :]).ravel(), nnz * br * bc)
+            cache[block] = (dest.ravel().astype(np.int32 if dest.size < 2**31 else np.int64), cols, ptr, rows)
+        return cache[block]
 
     # -- scalar -------------------------------------------------------------------------
     def laplace(self, k: np.ndarray, lumped: bool = False) -> sp.csr_matrix:
@@ -147,20 +201,35 @@ class BoxAssembler:
         ``lumped=True``: vertex (trapezoidal) quadrature, a sparser positive semi-definite
         surrogate with the same rigid-body kernel, used to build preconditioners.
         """
-        S = self._SL if lumped else self._S
-        ne = self.vol.size
-        loc = np.zeros((ne, 8, 8, 3, 3))  # [element, a, b, p, q]: node-pair blocks
-        trace = np.zeros((ne, 8, 8))
-        for d in range(3):
-            trace += ((mu * self.vol / self.h[d] ** 2)[:, None, None]) * S[(d, d)][None]
-        for p in range(3):
-            for q in range(3):
-                s_pq = (self.vol / (self.h[p] * self.h[q]))[:, None, None]
-                blk = s_pq * (lam[:, None, None] * S[(p, q)][None] + mu[:, None, None] * S[(q, p)][None])
-                if p == q:
-                    blk = blk + trace
-                loc[:, :, :, p, q] = blk
-        return self._blocks(loc, (3, 3))
+        V, h = self.vol, self.h
+        pairs = [(p, q) for p in range(3) for q in range(p, 3)]
+        s = np.stack([V / (h[p] * h[q]) for p, q in pairs], axis=1)      # (ne, 6): V/(h_p h_q)
+        coef = np.concatenate([lam[:, None] * s, mu[:, None] * s], axis=1)  # (ne, 12)
+        # element blocks = one product with the reference blocks of the 12 coefficients
+        loc = (coef @ self._elastic_ref(lumped)).reshape(-1, 8, 8, 3, 3)
+        return self._blocks(loc, (3, 3), drop=0.0 if lumped else ROUNDOFF)
+
+    def _elastic_ref(self, lumped: bool) -> np.ndarray:
+        """(12, 576) reference blocks [a, b, p, q] of the coefficients λV/(h_p h_q), then
+        μV/(h_p h_q), for p <= q: λ S^{pq} in block (p, q) (and its transpose in (q, p)),
+        μ S^{qp} in block (p, q) (and S^{pq} in (q, p)), and for p = q also the trace term
+        μ S^{pp} in every diagonal block."""
+        cache = self.__dict__.setdefault("_eref", {})
+        if lumped not in cache:
+            S = self._SL if lumped else self._S
+            pairs = [(p, q) for p in range(3) for q in range(p, 3)]
+            ref = np.zeros((12, 8, 8, 3, 3))
+            for k, (p, q) in enumerate(pairs):
+                ref[k, :, :, p, q] += S[(p, q)]
+                ref[6 + k, :, :, p, q] += S[(q, p)]
+                if p != q:
+                    ref[k, :, :, q, p] += S[(q, p)]
+                    ref[6 + k, :, :, q, p] += S[(p, q)]
+                else:
+                    for d in range(3):
+                        ref[6 + k, :, :, d, d] += S[(p, p)]
+            cache[lumped] = ref.reshape(12, -1)
+        return cache[lumped]
 
     def coupling(self, beta: np.ndarray) -> sp.csr_matrix:
         """C with C[(a,p), b] = ∫ β φ_b ∂_p φ_a (rows: interleaved displacement DOFs)."""

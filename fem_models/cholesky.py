@@ -106,7 +106,12 @@ def constrain(A: sp.spmatrix, fixed: np.ndarray) -> tuple[sp.csr_matrix, np.ndar
     """``A`` with the rows and columns of the ``fixed`` DOFs zeroed and their diagonal kept
     (homogeneous Dirichlet constraints that leave the matrix SPD), and the 0/1 mask of free DOFs."""
     keep = np.ones(A.shape[0])
-    keep[np.asarray(fixed, dtype=int)] = 0.0
+    fixed = np.asarray(fixed, dtype=int)
+    if fixed.size == 0:  # nothing to constrain (the conduction operators): no products
+        Am = sp.csr_matrix(A, copy=True)
+        Am.eliminate_zeros()
+        return Am, keep
+    keep[fixed] = 0.0
     D = sp.diags(keep)
     d = A.diagonal()
     d = np.where(d > 0, d, 1.0)
@@ -199,8 +204,9 @@ class OperatorSolver:
 
     Parameters
     ----------
-    A, fixed, P, ncomp, tol, maxiter :
-        As :class:`fem_models.elasticity.AMGSolver` (``P`` the preconditioner surrogate).
+    A, fixed, P, ncomp, tol, maxiter, coarse_modes :
+        As :class:`fem_models.elasticity.AMGSolver` (``P`` the preconditioner surrogate,
+        ``coarse_modes`` the vectors its CG deflates).
     order : ndarray of int, optional
         Node elimination order (:func:`tensor_nested_dissection`); DOF ``ncomp*i + c`` follows
         node ``i``.
@@ -217,11 +223,13 @@ class OperatorSolver:
 
     def __init__(self, A: sp.spmatrix, fixed: np.ndarray, P: sp.spmatrix | None = None, *,
                  ncomp: int = 1, tol: float = 1e-10, maxiter: int = 1000,
-                 order: np.ndarray | None = None, method: str = "auto", name: str = "operator") -> None:
+                 order: np.ndarray | None = None, method: str = "auto", name: str = "operator",
+                 coarse_modes: np.ndarray | None = None) -> None:
         self.method = check_method("solver method", method)
         self.Am, self._keep = constrain(A, fixed)
         self._P, self._fixed = P, np.asarray(fixed, dtype=int)
         self.ncomp, self.tol, self.maxiter, self.name = int(ncomp), float(tol), int(maxiter), name
+        self._modes = coarse_modes
         self._order = None if order is None else (
             self.ncomp * np.asarray(order, dtype=np.int64)[:, None] + np.arange(self.ncomp)).ravel()
         self._amg = None
@@ -231,6 +239,7 @@ class OperatorSolver:
         self._stale = self._refactor_next = False
         self._hist_max: list[float] = []
         self.history: list[float] = []
+        self.last_product: np.ndarray | None = None
         self.timings: dict[str, float] = {}
 
     def expect_resolves(self) -> None:
@@ -287,7 +296,7 @@ class OperatorSolver:
 
             t = time.perf_counter()
             self._amg = AMGSolver(self.Am, self._fixed, P=self._P, ncomp=self.ncomp, tol=self.tol,
-                                  maxiter=self.maxiter, constrained=True)
+                                  maxiter=self.maxiter, constrained=True, coarse_modes=self._modes)
             self.timings["amg_setup_s"] = time.perf_counter() - t
         return self._amg
 
@@ -302,8 +311,8 @@ class OperatorSolver:
         nearby operator with the same constrained DOFs: the conduction matrix of an earlier ABS
         load, whose Robin term differs a little), instead of building one: the hierarchy's
         setup is skipped and CG on the exact operator keeps the tolerance."""
-        amg = copy.copy(other.amg())
-        amg.Am, amg.tol = self.Am, self.tol
+        amg = other.amg().with_operator(self.Am)
+        amg.tol = self.tol
         self._amg = amg
         self.timings["amg_setup_s"] = 0.0
 
@@ -354,7 +363,9 @@ class OperatorSolver:
 
     def solve(self, b: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
         """Solution with zero at the fixed DOFs for one (n,) or several (n, k) right-hand sides;
-        ConvergenceError if the tolerance is not met."""
+        ConvergenceError if the tolerance is not met. ``last_product`` is then A x (masked) of an
+        AMG-PCG solve of one right-hand side, else None."""
+        self.last_product = None
         if self._stale:
             if self._refactor_next:
                 self._refactor()
@@ -368,7 +379,7 @@ class OperatorSolver:
                                  for j in range(b.shape[1])], axis=1)
             amg = self.amg()
             x = amg.solve(b, x0)
-            self.history = amg.history
+            self.history, self.last_product = amg.history, amg.last_product
             return x
         keep = self._keep if b.ndim == 1 else self._keep[:, None]
         bm = b * keep

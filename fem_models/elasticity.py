@@ -161,16 +161,63 @@ def constrained_dofs(constraint: str, bm, points=None) -> np.ndarray:
     return d
 
 
+class _VCycle:
+    """One symmetric V(1,1)-cycle from x = 0 on a Ruge–Stüben hierarchy: a forward Gauss–Seidel
+    sweep before each coarse correction and a backward one after it (so the cycle is a symmetric
+    preconditioner for CG; pyamg's default symmetric sweeps on both sides cost twice the smoothing
+    for one more iteration in 43, measured on femto-tfc), the coarsest level by its pseudo-inverse.
+    The cycle runs on the hierarchy's matrices directly: pyamg's ``aspreconditioner`` adds two
+    fine-level residual norms and a tolerance check to every application."""
+
+    def __init__(self, ml) -> None:
+        self.levels = [(lv.A.tocsr(), lv.P.tocsr(), lv.R.tocsr()) for lv in ml.levels[:-1]]
+        import scipy.linalg as sla
+
+        self.coarse = sla.pinv(ml.levels[-1].A.toarray())  # as pyamg's "pinv" coarse solver
+
+    def __call__(self, b: np.ndarray) -> np.ndarray:
+        return self._cycle(0, np.ascontiguousarray(b, dtype=float))
+
+    def _cycle(self, lvl: int, b: np.ndarray) -> np.ndarray:
+        if lvl == len(self.levels):
+            return self.coarse @ b
+        from pyamg import amg_core
+
+        A, P, R = self.levels[lvl]
+        n = A.shape[0]
+        x = np.zeros_like(b)
+        amg_core.gauss_seidel(A.indptr, A.indices, A.data, x, b, 0, n, 1)
+        x += P @ self._cycle(lvl + 1, R @ (b - A @ x))
+        amg_core.gauss_seidel(A.indptr, A.indices, A.data, x, b, n - 1, -1, -1)
+        return x
+
+
 class AMGSolver:
     """Preconditioned CG for ``A x = b`` with the DOFs ``fixed`` held at zero.
 
     The preconditioner is built from a *surrogate* matrix ``P`` (default ``A``): per node
     component, one classical Ruge–Stüben AMG V-cycle on the component block
-    ``P[c::ncomp, c::ncomp]`` (block-diagonal "unknown" approach). With ``P`` the vertex-quadrature
-    (lumped) operator of :mod:`fem_models.assembly` — an M-matrix stencil whose strong couplings
-    follow the mesh anisotropy — this converges in a few tens of iterations on the strongly graded
-    tensor meshes of the slider (aspect ratios of several hundred), where smoothed aggregation on
-    the Q1 matrix itself needs 100–140 (measured, docs/fem.md).
+    ``P[c::ncomp, c::ncomp]`` (block-diagonal "unknown" approach, :class:`_VCycle`). With ``P``
+    the vertex-quadrature (lumped) operator of :mod:`fem_models.assembly` — an M-matrix stencil
+    whose strong couplings follow the mesh anisotropy — this converges in a few tens of
+    iterations on the strongly graded tensor meshes of the slider (aspect ratios of several
+    hundred), where smoothed aggregation on the Q1 matrix itself needs 100–140 (measured,
+    docs/fem.md).
+
+    **Deflation** (``coarse_modes``, the six rigid motions for the elastic body): the component
+    blocks see a rigid in-plane motion held only by the corner constraints as a stiff one, so the
+    preconditioned operator has an isolated small eigenvalue (4.9e-3 against a bulk in
+    [0.11, 1.72] on femto-tfc at mesh 1.0, κ 352 instead of 16) that costs about 15 of 42
+    iterations. Deflated CG (Saad, Yeung, Erhel & Guyomarc'h 2000) keeps every search direction
+    A-orthogonal to the constrained modes :math:`W` (:math:`W^TAW = I`):
+
+    .. math::
+
+        x_0 \\leftarrow x_0 + W W^T r_0,\\qquad
+        p_{j+1} = z_{j+1} + \beta_j p_j - W (AW)^T z_{j+1},
+
+    which solves the same system (the residual is :math:`W`-orthogonal from the start, the
+    tolerance is on the true residual) at one small projection per iteration.
 
     Constraints are imposed by zeroing rows and columns and keeping the original diagonal, which
     leaves the system symmetric positive definite.
@@ -189,10 +236,20 @@ class AMGSolver:
         Relative residual tolerance.
     constrained : bool
         ``A`` has the constraints applied already (:func:`fem_models.cholesky.constrain`).
+    coarse_modes : ndarray (n, k), optional
+        Vectors to deflate (masked by the constraints here; A-orthonormalized, dependent ones
+        dropped).
+
+    Attributes
+    ----------
+    last_product : ndarray
+        ``A x`` of the last solution (from its true-residual check): the recycling bases of
+        :class:`fem_models.SliderBody` keep it, so that a Galerkin guess costs no product.
     """
 
     def __init__(self, A: sp.spmatrix, fixed: np.ndarray, P: sp.spmatrix | None = None,
-                 ncomp: int = 1, tol: float = 1e-10, maxiter: int = 1000, constrained: bool = False) -> None:
+                 ncomp: int = 1, tol: float = 1e-10, maxiter: int = 1000, constrained: bool = False,
+                 coarse_modes: np.ndarray | None = None) -> None:
         import pyamg
 
         from .cholesky import constrain
@@ -207,10 +264,46 @@ class AMGSolver:
         self.ncomp, self.tol, self.maxiter = int(ncomp), float(tol), int(maxiter)
         self.levels = [pyamg.ruge_stuben_solver(Pm[c::ncomp, c::ncomp].tocsr(), max_coarse=400)
                        for c in range(ncomp)]
-        self._prec = [ml.aspreconditioner(cycle="V") for ml in self.levels]
+        self._prec = [_VCycle(ml) for ml in self.levels]
+        self._modes = None if coarse_modes is None else np.asarray(coarse_modes, float)
+        self._deflation()
         self.history: list[float] = []
+        self.last_product: np.ndarray | None = None
+
+    def _deflation(self) -> None:
+        """``W`` (A-orthonormal, masked) and ``AW`` of the coarse modes for the current ``Am``."""
+        self._W = self._AW = None
+        if self._modes is None:
+            return
+        W = self._modes * self._keep[:, None]
+        AW = self.Am @ W
+        e = np.sqrt(np.maximum(np.einsum("ij,ij->j", W, AW), 0.0))
+        live = e > 0
+        if not live.any():
+            return
+        W, AW = W[:, live] / e[live], AW[:, live] / e[live]   # unit energy: G's scale is O(1)
+        lam, V = np.linalg.eigh(W.T @ AW)
+        ok = lam > 1e-8 * lam.max()   # (nearly) dependent modes add nothing
+        T = V[:, ok] / np.sqrt(lam[ok])
+        W, AW = W @ T, AW @ T
+        # one re-orthonormalization: WᵀAW = I to round-off, which the projections rely on
+        L = np.linalg.cholesky(W.T @ AW)
+        Li = np.linalg.inv(L).T
+        self._W, self._AW = W @ Li, AW @ Li
+
+    def with_operator(self, Am: sp.spmatrix) -> "AMGSolver":
+        """A copy that solves with the (constrained) operator ``Am`` on this one's hierarchy."""
+        import copy
+
+        new = copy.copy(self)
+        new.Am = Am.tocsr()
+        new._deflation()
+        new.history, new.last_product = [], None
+        return new
 
     def _apply(self, r: np.ndarray) -> np.ndarray:
+        if self.ncomp == 1:
+            return self._prec[0](r)
         z = np.empty_like(r)
         for c, M in enumerate(self._prec):
             z[c::self.ncomp] = M(r[c::self.ncomp])
@@ -218,27 +311,49 @@ class AMGSolver:
 
     def solve(self, b: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
         """Solve with zero at the fixed DOFs; ConvergenceError if the tolerance is not met."""
-        import scipy.sparse.linalg as spla
-
+        A, W, AW = self.Am, self._W, self._AW
         bm = b * self._keep
         nb = float(np.linalg.norm(bm))
         if nb == 0.0:
             self.history = [0.0]
+            self.last_product = np.zeros_like(bm)
             return np.zeros_like(b)
-        n = bm.size
+        x = np.zeros_like(bm) if x0 is None else x0 * self._keep
+        r = bm - A @ x if x0 is not None else bm.copy()
+        if W is not None:  # the W-part of the error exactly: r ⊥ W from here on
+            c = W.T @ r
+            x += W @ c
+            r -= AW @ c
         hist: list[float] = []
-
-        def cb(xk):
-            hist.append(float(np.linalg.norm(bm - self.Am @ xk)) / nb if len(hist) % 25 == 24 else np.nan)
-
-        M = spla.LinearOperator((n, n), matvec=self._apply, dtype=float)
-        x, info = spla.cg(self.Am, bm, x0=None if x0 is None else x0 * self._keep, rtol=self.tol,
-                          atol=0.0, maxiter=self.maxiter, M=M, callback=cb)
-        rel = float(np.linalg.norm(bm - self.Am @ x)) / nb
+        stop = self.tol * nb
+        rn = float(np.linalg.norm(r))
+        p = rz = None
+        while rn > stop and len(hist) < self.maxiter:
+            z = self._apply(r)
+            rz_new = float(r @ z)
+            if W is not None:
+                z -= W @ (AW.T @ z)
+            if p is None:
+                p = z
+            else:
+                p *= rz_new / rz
+                p += z
+            rz = rz_new
+            q = A @ p
+            alpha = rz / float(p @ q)
+            x += alpha * p
+            r -= alpha * q
+            rn = float(np.linalg.norm(r))
+            hist.append(rn / nb)
+            if not np.isfinite(rn):
+                break
+        Ax = A @ x
+        rel = float(np.linalg.norm(bm - Ax)) / nb
         self.history = hist + [rel]
-        if not np.isfinite(rel) or (info != 0 and rel > 10 * self.tol):
+        if not np.isfinite(rel) or rel > 10 * self.tol:
             raise ConvergenceError("AMG-preconditioned CG", [h for h in self.history if np.isfinite(h)],
                                    f"relative residual {rel:.3e} > tolerance {self.tol:.1e}")
+        self.last_product = Ax * self._keep
         return x * self._keep
 
     @property

@@ -247,6 +247,12 @@ class SliderBody:
     >>> prot = body.protrusion_on(ABSGrid.uniform(0.85e-3, 0.7e-3, 201, 201), sol)  # doctest: +SKIP
     """
 
+    #: earlier displacements / temperature rises whose span gives a solve's Galerkin guess: on the
+    #: quick start's main body (29 coupled solves, AMG-PCG) 6 / 4 took 159 elastic and 265
+    #: conduction CG iterations, 10 / 8 136 / 234, 10 / 12 (these) 137 / 205, 24 / 16 no fewer
+    elastic_basis = 10
+    thermal_basis = 12
+
     def __init__(self, body: BodyModel, *, ambient_temperature: float = 298.15,
                  reference_temperature: float = 298.15, constraint: str = "back-fixed",
                  free_points=None, window: tuple = DEFAULT_WINDOW, cache: bool = True,
@@ -343,6 +349,7 @@ class SliderBody:
             setattr(new, name, float(v))
         new._state = None
         new._u_history = []
+        new._Au_history = []
         new._theta_history = []
         new._had_state = False
         return new
@@ -358,6 +365,7 @@ class SliderBody:
         """
         new = copy.copy(self)
         new._u_history = list(self._u_history)
+        new._Au_history = list(self._Au_history)
         new._theta_history = list(self._theta_history)
         new._elastic_solver = self._elastic_solver.detached()
         new._thermal = None if self._thermal is None else self._thermal.detached()
@@ -379,13 +387,15 @@ class SliderBody:
         fixed = constrained_dofs(constraint, self.bm, free_points)
         self._elastic_solver = OperatorSolver(self.elast.A, fixed, P=self.elast.A_lumped, ncomp=3,
                                               tol=self._elastic_tolerance, order=self._node_order,
-                                              method=self.elastic_solver, name="elastic operator")
+                                              method=self.elastic_solver, name="elastic operator",
+                                              coarse_modes=self.elast.R)
         if self._resolving:
             self._elastic_solver.expect_resolves()
         self._constraint = constraint
         self._free_points = free_points
         self._state = None
         self._u_history: list[np.ndarray] = []
+        self._Au_history: list[np.ndarray | None] = []  # A (u·keep) of each, where known
         if constraint == "free":
             R = self.elast.R
             MR = np.empty_like(R)
@@ -426,33 +436,45 @@ class SliderBody:
         return int(self.elast.n)
 
     @staticmethod
-    def _galerkin_guess(A, b: np.ndarray, basis: list[np.ndarray]) -> np.ndarray | None:
+    def _galerkin_guess(A, b: np.ndarray, basis: list[np.ndarray],
+                        products: list[np.ndarray | None] | None = None) -> np.ndarray | None:
         """A-orthogonal projection of the solution onto span(previous solutions):
         x0 = U (UᵀAU)⁻¹ Uᵀ b (subspace recycling; the coupling loop changes the ABS field only
-        a little between iterations, so this removes most of the initial error)."""
-        U = [u for u in basis if u is not None and np.any(u)]
-        if not U:
+        a little between iterations, so this removes most of the initial error). ``products``,
+        where given, holds A u of each basis vector (None: computed here)."""
+        pairs = [(u, None if products is None else products[i]) for i, u in enumerate(basis)
+                 if u is not None and np.any(u)]
+        if not pairs:
             return None
-        U = np.stack(U, axis=1)
-        G = U.T @ (A @ U)
+        U = np.stack([u for u, _ in pairs], axis=1)
+        if all(au is not None for _, au in pairs):
+            AU = np.stack([au for _, au in pairs], axis=1)
+        else:
+            AU = A @ U
+        G = U.T @ AU
         try:
             c = np.linalg.lstsq(G, U.T @ b, rcond=1e-12)[0]
         except np.linalg.LinAlgError:
             return None
         return U @ c
 
-    def _elastic(self, theta: np.ndarray, uniform: float, x0=None) -> np.ndarray:
+    def _elastic(self, theta: np.ndarray, uniform: float, x0=None, products=None) -> np.ndarray:
         """Displacement for the temperature field T − T_ref = theta + uniform (a (n, k) theta:
-        k fields at once)."""
+        k fields at once); ``x0`` a list: the Galerkin guess on those displacements (``products``
+        their known A u). Sets ``_last_product``, A u·keep of the result where the AMG solve
+        gave it (not for the free body, whose rigid projection changes u)."""
         b = self.elast.C @ (theta + uniform)
         es = self._elastic_solver
         if isinstance(x0, list):
             keep = es._keep
-            x0 = None if es.factorize() else self._galerkin_guess(es.Am, b * keep, [v * keep for v in x0])
+            x0 = None if es.factorize() else self._galerkin_guess(es.Am, b * keep, [v * keep for v in x0],
+                                                                   products)
         u = es.solve(b, x0)
+        self._last_product = es.last_product
         if self._constraint == "free":
             R, MR, G = self._rigid_proj
             u = u - R @ (G @ (MR.T @ u))
+            self._last_product = None
         return u
 
     def _prepare(self, abs_load: AbsLoad) -> _AbsState:
@@ -520,7 +542,7 @@ class SliderBody:
             for r in rhs:
                 out.append(therm.solve(r, self._galerkin_guess(therm.Am, r, basis + out)))
                 its = max(its, therm.iterations)
-        self._theta_history = (basis + out)[-4:]  # recycling basis for the next ABS field
+        self._theta_history = (basis + out)[-self.thermal_basis:]  # recycling basis for the next ABS field
         if self._thermal_amg is not None and not therm.factorized and audit_staleness:
             owner, fresh = self._thermal_amg
             if not st.borrowed_amg:
@@ -534,16 +556,19 @@ class SliderBody:
         stress-free temperature): two triangular solves once the operator is factorized, else
         AMG-PCG from the Galerkin guess on the earlier displacements."""
         es = self._elastic_solver
-        hist = list(self._u_history)
+        hist, prods = list(self._u_history), list(self._Au_history)
         if es.factorize():
             out = list(self._elastic(np.stack([th + c for th, c in zip(thetas, uniform)], axis=1), 0.0).T)
+            prods += [None] * len(out)
             its = 0
         else:
             out, its = [], 0
             for th, c in zip(thetas, uniform):
-                out.append(self._elastic(th, c, hist + out))
+                out.append(self._elastic(th, c, hist + out, prods))
+                prods.append(self._last_product)
                 its = max(its, es.iterations)
-        self._u_history = (hist + out)[-6:]  # recycling basis for the next ABS field
+        self._u_history = (hist + out)[-self.elastic_basis:]  # recycling basis for the next ABS field
+        self._Au_history = prods[-len(self._u_history):]
         return out, its
 
     def _fields(self, st: _AbsState, power: float, split: bool = False,

@@ -51,3 +51,28 @@ def test_lumped_surrogates_are_psd_with_the_same_kernel():
     ev = np.linalg.eigvalsh(EL.toarray())
     assert ev.min() > -1e-12 * ev.max()
     assert np.sum(ev < 1e-10 * ev.max()) == 6  # kernel = the six rigid modes only
+
+
+def test_elastic_stiffness_leaves_out_roundoff_couplings():
+    """One material on a graded box mesh: the x–y (etc.) blocks of neighbouring elements cancel
+    in many couplings; the stiffness leaves those round-off sums out (fem_models.assembly.ROUNDOFF)
+    and still equals scikit-fem's to 1e-13; the lumped surrogate keeps its full pattern."""
+    rng = np.random.default_rng(1)
+    x, y, z = (np.concatenate(([0.0], np.cumsum(rng.uniform(0.5, 1.5, n)))) for n in (5, 4, 4))
+    bm = box_mesh(x, y, z)
+    A = bm.assembler
+    ne = bm.mesh.nelements
+    lam, mu = np.full(ne, 1.3), np.full(ne, 0.7)
+    bu = Basis(bm.mesh, ElementVector(ElementHex1()), intorder=2)
+    rep = lambda a: np.repeat(a[:, None], bu.X.shape[1], 1)  # noqa: E731
+    ref = asm(elastic_form, bu, lam=rep(lam), mu=rep(mu)).tocsr()
+    mine = A.elasticity(lam, mu)
+    assert abs(ref - mine).max() <= 1e-13 * abs(ref).max()
+    lumped = A.elasticity(lam, mu, lumped=True)   # after the dropped one: the cached layout intact
+    pattern = lumped.nnz   # the full node-pair pattern x 9
+    assert pattern == 9 * A._pairs()[1].size
+    assert abs(lumped - lumped.T).max() <= 1e-15 * abs(lumped).max()
+    assert abs(A.elasticity(lam, mu) - mine).max() == 0.0
+    assert mine.nnz < 0.95 * pattern
+    v = rng.standard_normal(mine.shape[0])
+    assert np.abs(ref @ v - mine @ v).max() <= 1e-13 * abs(ref).max() * np.abs(v).sum()
