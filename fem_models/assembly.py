@@ -121,6 +121,12 @@ class BoxAssembler:
             self._scatter_matrix = sp.csr_matrix((np.ones(inv.size), order, qp), shape=(indices.size, inv.size))
         return self._scatter_matrix
 
+    def release(self) -> None:
+        """Forget the scatter matrix and the CSR layouts (rebuilt when needed): ~200 MB on
+        femto-tfc at mesh 1.0 that a body needs only while its operators are assembled."""
+        self._scatter_matrix = None
+        self.__dict__.pop("_layouts", None)
+
     def _blocks(self, loc: np.ndarray, block: tuple[int, int], drop: float = 0.0) -> sp.csr_matrix:
         r"""The matrix with node-pair blocks ``loc`` (ne, 8, 8, *block) summed over elements:
         rows ``block[0]*node + i``, columns ``block[1]*node + j`` (interleaved components),

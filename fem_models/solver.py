@@ -310,6 +310,7 @@ class SliderBody:
         self.timings["assemble_conduction_s"] = time.perf_counter() - t1
         t2 = time.perf_counter()
         self.elast: ElasticOperators = assemble_elasticity(self.bm, lam, mu, beta)
+        self.bm.assembler.release()   # its assembly caches, not needed by the solves
         self.timings["assemble_elasticity_s"] = time.perf_counter() - t2
         self._constraint = None
         self._free_points = free_points
