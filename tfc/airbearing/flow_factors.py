@@ -65,11 +65,19 @@ FK_QP = np.array([
 
 @dataclass(frozen=True)
 class FlowFactor:
-    """A slip model: evaluate(D, h) -> (Q̄, ∂Q̄/∂D, ∂Q̄/∂h|_D) on arrays (spec §6.2)."""
+    """A slip model: evaluate(D, h) -> (Q̄, ∂Q̄/∂D, ∂Q̄/∂h|_D) on arrays (spec §6.2).
+
+    ``family`` and ``coefficients`` name the closed form for the compiled face-flux kernels
+    (:mod:`tfc.airbearing.kernels`): ``"poly"`` with :math:`(k_1, k_2)` of
+    :math:`\\bar Q = 1 + k_1/D + k_2/D^2`, ``"fk"``, ``"fk-wb2"``; a model without one (``""``)
+    is evaluated by ``fn`` only (the NumPy flux path).
+    """
 
     name: str
     fn: Callable[[np.ndarray, np.ndarray | None], tuple[np.ndarray, np.ndarray, np.ndarray]]
     depends_on_h: bool = False
+    family: str = ""
+    coefficients: tuple[float, ...] = ()
 
     def evaluate(self, D, h=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         D = np.maximum(np.asarray(D, dtype=float), D_MIN)
@@ -92,7 +100,9 @@ def _poly_model(c1: float, c2: float):
 
 
 def _register_poly(name: str, c1: float, c2: float, summary: str, citation: str) -> None:
-    SLIP_MODELS.add(name, FlowFactor(name, _poly_model(c1, c2)), summary=summary, citation=citation)
+    k = (c1 * KN_FACTOR, c2 * KN_FACTOR ** 2)   # as _poly_model's
+    SLIP_MODELS.add(name, FlowFactor(name, _poly_model(c1, c2), family="poly", coefficients=k),
+                    summary=summary, citation=citation)
 
 
 _register_poly("continuum", 0.0, 0.0, "no slip, Q̄ = 1", "Reynolds equation, continuum flow")
@@ -190,7 +200,7 @@ def _fk(D, h):
     return q.reshape(shape), dq.reshape(shape), np.zeros(shape)
 
 
-SLIP_MODELS.add("fk", FlowFactor("fk", _fk),
+SLIP_MODELS.add("fk", FlowFactor("fk", _fk, family="fk"),
                 summary="Fukui–Kaneko linearized-Boltzmann (BGK) flow factor, tabulated",
                 citation="Fukui & Kaneko, ASME J. Tribol. 110:253 (1988); 112:78 (1990)")
 
@@ -226,7 +236,7 @@ def _fk_wb2(D, h):
     return qf, dqf, dqh
 
 
-SLIP_MODELS.add("fk-wb2", FlowFactor("fk-wb2", _fk_wb2, depends_on_h=True),
+SLIP_MODELS.add("fk-wb2", FlowFactor("fk-wb2", _fk_wb2, depends_on_h=True, family="fk-wb2"),
                 summary="FK where h > 0.3 nm, Wu–Bogy bounded second order below (blended)",
                 citation="the dissertation (ch. 4); Fukui & Kaneko 1990; Wu & Bogy 2003")
 

@@ -47,6 +47,7 @@ import scipy.sparse.linalg as spla
 
 from ..errors import ConvergenceError, CrashError
 from ..ordering import tensor_nested_dissection
+from . import kernels
 from .flow_factors import KN_FACTOR, FlowFactor
 from .krylov import stale_lu_gmres
 
@@ -104,8 +105,14 @@ def face_fluxes(PL, PR, h, Un, delta, *, p0: float, mu: float, mean_free_path: f
     """Exponentially fitted Poiseuille–Couette flux F(P_L, P_R; h, U_n) (see module docstring).
 
     Elementwise in the faces, so large face sets are evaluated in blocks of :data:`FLUX_BLOCK`
-    (the temporaries of one block only; spec §6.5, issue 17 memory).
+    (the temporaries of one block only; spec §6.5, issue 17 memory); by the compiled kernel of
+    :mod:`tfc.airbearing.kernels` where its policy (``TFC_KERNELS``) and the model allow, in one
+    pass without temporaries.
     """
+    fast = kernels.plain_face_fluxes(PL, PR, h, Un, delta, p0=p0, mu=mu, mean_free_path=mean_free_path,
+                                     model=model, want_dh=want_dh)
+    if fast is not None:
+        return FaceFluxes(*fast)
     args = [np.asarray(a) for a in (PL, PR, h, Un, delta)]
     n = args[0].size
     if n <= FLUX_BLOCK or any(a.shape != (n,) for a in args):
@@ -170,8 +177,13 @@ def series_face_fluxes(PL, PR, h_seg, Un, delta, *, p0: float, mu: float, mean_f
 
     Evaluated in blocks of faces of at most :data:`FLUX_BLOCK` sub-segments (elementwise in the
     faces, so the same numbers, with the temporaries of one block only: at 769², 46 k rail-edge
-    faces of 16 sub-segments, ≈ 100 MB of them unblocked; issue 17 memory).
+    faces of 16 sub-segments, ≈ 100 MB of them unblocked; issue 17 memory), or face by face by
+    the compiled kernel of :mod:`tfc.airbearing.kernels` (as :func:`face_fluxes`).
     """
+    fast = kernels.series_face_fluxes(PL, PR, h_seg, Un, delta, p0=p0, mu=mu, mean_free_path=mean_free_path,
+                                      model=model, basis_seg=basis_seg)
+    if fast is not None:
+        return FaceFluxes(*fast[:3], np.zeros(0), fast[3])
     args = [np.asarray(a) for a in (PL, PR, Un, delta)]
     h_seg = np.asarray(h_seg)
     nf = h_seg.shape[-1]
