@@ -23,6 +23,13 @@ _KN = 0.5 * _SQRT_PI
 
 
 @njit(cache=True, inline="always")
+def _scalars(kp):
+    """``kp`` as a tuple of scalars: values in registers for the whole loop (an array's entries
+    would be re-read at every face, as the output arrays might alias it: 2× the time)."""
+    return (kp[0], kp[1], kp[2], kp[3], kp[4], kp[5], kp[6], kp[7], kp[8], kp[9], kp[10], kp[11], kp[12])
+
+
+@njit(cache=True, inline="always")
 def _poly(D, k1, k2):
     inv = 1.0 / D
     return 1.0 + inv * (k1 + k2 * inv), -inv * inv * (k1 + 2.0 * k2 * inv)
@@ -100,6 +107,7 @@ def plain_face_fluxes(PL, PR, h, Un, delta, p0, mu, lam, code, kp, knots, coef, 
                       F, dL, dR, dh):
     """Exponentially fitted face flux F and ∂F/∂P_L, ∂F/∂P_R (and ∂F/∂h with ``want_dh``) into
     the output arrays (reynolds._face_fluxes)."""
+    kp = _scalars(kp)
     for f in range(PL.size):
         pl, pr, hf, un = PL[f], PR[f], h[f], Un[f]
         Pm = 0.5 * (pl + pr)
@@ -135,6 +143,7 @@ def series_face_fluxes(PL, PR, h_seg, Un, delta, p0, mu, lam, code, kp, knots, c
     dbk = np.empty(nq)
     dAq = np.empty(nq)
     dBq = np.empty(nq)
+    kp = _scalars(kp)
     for f in range(nf):
         pl, pr, un = PL[f], PR[f], Un[f]
         Pm = 0.5 * (pl + pr)

@@ -93,8 +93,19 @@ def _active(model: FlowFactor):
     return _numba_module()
 
 
+def _array(a, shape: tuple) -> np.ndarray:
+    """``a`` as a writable C-contiguous float array of ``shape`` (a copy only where it is not one):
+    one compiled specialization per kernel (numba types read-only and strided arrays apart)."""
+    a = np.asarray(a, dtype=float)
+    if a.shape != shape:
+        a = np.broadcast_to(a, shape)
+    if not (a.flags.c_contiguous and a.flags.writeable):
+        a = np.array(a, dtype=float, order="C")
+    return a
+
+
 def _vector(a, n: int) -> np.ndarray:
-    return np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=float), (n,)))
+    return _array(a, (n,))
 
 
 def plain_face_fluxes(PL, PR, h, Un, delta, *, p0: float, mu: float, mean_free_path: float,
@@ -123,14 +134,13 @@ def series_face_fluxes(PL, PR, h_seg, Un, delta, *, p0: float, mu: float, mean_f
         return None
     h_seg = np.asarray(h_seg, dtype=float)
     nf = h_seg.shape[-1]
-    h3 = np.ascontiguousarray(h_seg if h_seg.ndim == 3 else h_seg[:, None, :])
+    h3 = _array(h_seg if h_seg.ndim == 3 else h_seg[:, None, :], h_seg.shape[:1] + (h_seg.shape[1:-1] or (1,)) + (nf,))
     args = [_vector(a, nf) for a in (PL, PR)] + [h3] + [_vector(a, nf) for a in (Un, delta)]
     if basis_seg is None:
         basis = np.zeros(h3.shape + (0,))
     else:
         basis = np.asarray(basis_seg, dtype=float)
-        basis = np.ascontiguousarray(np.broadcast_to(basis if basis.ndim == 4 else basis[:, None], h3.shape
-                                                     + basis.shape[-1:]))
+        basis = _array(basis if basis.ndim == 4 else basis[:, None], h3.shape + basis.shape[-1:])
     F, dL, dR = np.empty(nf), np.empty(nf), np.empty(nf)
     dFq = np.empty((nf, basis.shape[3]))
     mod.series_face_fluxes(*args, float(p0), float(mu), float(mean_free_path), *_model_parameters(model), basis,
