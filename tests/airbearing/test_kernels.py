@@ -180,3 +180,23 @@ def test_contact_aware_clamp_is_the_same_on_both_paths(monkeypatch):
     ref, new = _both(monkeypatch, lambda: ab.balance(att, pb.suspension))
     assert np.abs(new["sol"].p - ref["sol"].p).max() <= 1e-12 * ref["sol"].p.max()
     np.testing.assert_allclose(new["residual"], ref["residual"], rtol=1e-10, atol=1e-12 * np.abs(ref["residual"]).max())
+
+
+@needs_numba
+def test_network_sums_are_the_same_numbers(monkeypatch, two_rail_slider):
+    """Residual, Jacobian values and attitude sensitivity of the face network (the control-volume
+    sums) by the compiled kernels: the NumPy bincounts bit for bit (the same additions in the same
+    order), Dirichlet faces included."""
+    cond = OperatingConditions(omega=1000.0, radius=0.02, skew=0.1)
+    ab = StaticAirBearing(two_rail_slider, graded_grid(two_rail_slider, 21, 19), cond, "fk")
+    att = Attitude(12e-9, 110e-6, 4e-6)
+    hf = (ab.face_spacing(att), ab.segment_spacing(att))
+    P = 1.0 + 1.5 * np.random.default_rng(5).random(ab.n)
+    monkeypatch.setenv(kernels.KERNELS_ENV, "numpy")
+    ff = ab.flux_function(hf, want_dh=True)(*ab.net.gather(P))
+    assert np.any(ab.net.left < 0) and np.any(ab.net.right < 0)
+    ref = _both(monkeypatch, lambda: (ab.net.residual(ff.F), ab.net.jacobian(ff), ab.net.sensitivity(ff)))
+    (Rr, Jr, Cr), (Rn, Jn, Cn) = ref
+    assert np.array_equal(Rn, Rr) and np.array_equal(Cn, Cr)
+    assert np.array_equal(Jn.indptr, Jr.indptr) and np.array_equal(Jn.indices, Jr.indices)
+    assert np.array_equal(Jn.data, Jr.data)

@@ -195,3 +195,49 @@ def series_face_fluxes(PL, PR, h_seg, Un, delta, p0, mu, lam, code, kp, knots, c
         F[f], dL[f], dR[f] = sF / n, sL / n, sR / n
         for iq in range(nq):
             dFq[f, iq] /= n
+
+
+@njit(cache=True)
+def face_balance(left, right, W, out, neg):
+    """``out[i] = Σ_{left_f = i} W_f − Σ_{right_f = i} W_f`` (rows of W per face, index −1: a
+    Dirichlet node, skipped): FluxNetwork.residual/sensitivity's two bincounts, each accumulated in
+    face order, then subtracted (the same sums)."""
+    k = W.shape[1]
+    out[:] = 0.0
+    neg[:] = 0.0
+    for f in range(left.size):
+        i, j = left[f], right[f]
+        if i >= 0:
+            for c in range(k):
+                out[i, c] += W[f, c]
+        if j >= 0:
+            for c in range(k):
+                neg[j, c] += W[f, c]
+    for i in range(out.shape[0]):
+        for c in range(k):
+            out[i, c] -= neg[i, c]
+
+
+@njit(cache=True)
+def jacobian_data(left, right, dL, dR, length, inverse, data):
+    """CSR values of the flux Jacobian: the entries (∂F/∂P_L ℓ at (L, L); ∂F/∂P_R ℓ at (L, R);
+    −∂F/∂P_L ℓ at (R, L); −∂F/∂P_R ℓ at (R, R)) summed into their positions ``inverse`` in the
+    order of FluxNetwork.jacobian's concatenation (the same sums as its bincount)."""
+    data[:] = 0.0
+    pos = 0
+    for f in range(left.size):
+        if left[f] >= 0:
+            data[inverse[pos]] += dL[f] * length[f]
+            pos += 1
+    for f in range(left.size):
+        if left[f] >= 0 and right[f] >= 0:
+            data[inverse[pos]] += dR[f] * length[f]
+            pos += 1
+    for f in range(left.size):
+        if left[f] >= 0 and right[f] >= 0:
+            data[inverse[pos]] += -(dL[f] * length[f])
+            pos += 1
+    for f in range(left.size):
+        if right[f] >= 0:
+            data[inverse[pos]] += -(dR[f] * length[f])
+            pos += 1

@@ -146,3 +146,33 @@ def series_face_fluxes(PL, PR, h_seg, Un, delta, *, p0: float, mu: float, mean_f
     mod.series_face_fluxes(*args, float(p0), float(mu), float(mean_free_path), *_model_parameters(model), basis,
                            F, dL, dR, dFq)
     return F, dL, dR, (dFq if basis_seg is not None else None)
+
+
+def _network_kernels():
+    return _numba_module() if kernel_backend() == "numba" else None
+
+
+def face_balance(left: np.ndarray, right: np.ndarray, W: np.ndarray, n: int) -> np.ndarray | None:
+    """:meth:`~tfc.airbearing.reynolds.FluxNetwork.residual`'s control-volume sums of the face
+    values ``W`` (nf,) or (nf, k) by the compiled kernel (n,) or (n, k), or None (NumPy path)."""
+    mod = _network_kernels()
+    if mod is None:
+        return None
+    W = np.asarray(W, dtype=float)
+    W2 = _array(W if W.ndim == 2 else W[:, None], (W.shape[0], W.shape[1] if W.ndim == 2 else 1))
+    out = np.empty((n, W2.shape[1]))
+    mod.face_balance(np.asarray(left, dtype=np.intp), np.asarray(right, dtype=np.intp), W2, out, np.empty_like(out))
+    return out if W.ndim == 2 else out[:, 0]
+
+
+def jacobian_data(left, right, dL, dR, length, inverse: np.ndarray, nnz: int) -> np.ndarray | None:
+    """CSR values of :meth:`~tfc.airbearing.reynolds.FluxNetwork.jacobian` by the compiled kernel,
+    or None (NumPy path)."""
+    mod = _network_kernels()
+    if mod is None:
+        return None
+    nf = len(left)
+    data = np.empty(nnz)
+    mod.jacobian_data(np.asarray(left, dtype=np.intp), np.asarray(right, dtype=np.intp), _vector(dL, nf),
+                      _vector(dR, nf), _vector(length, nf), np.asarray(inverse, dtype=np.int32), data)
+    return data

@@ -345,10 +345,17 @@ class FluxNetwork:
     def residual(self, F: np.ndarray) -> np.ndarray:
         """Net outflow of each control volume, :math:`\\sum_{faces} \\pm F\\,\\ell` (m³/s)."""
         w = F * self.length
+        fast = kernels.face_balance(self.left, self.right, w, self.n)
+        if fast is not None:
+            return fast
         return (np.bincount(self.left[self.vl], w[self.vl], self.n)
                 - np.bincount(self.right[self.vr], w[self.vr], self.n))
 
     def jacobian(self, ff: FaceFluxes) -> sp.csr_matrix:
+        pat = self.pattern
+        data = kernels.jacobian_data(self.left, self.right, ff.dF_dPL, ff.dF_dPR, self.length, pat.inverse, pat.nnz)
+        if data is not None:
+            return sp.csr_matrix((data, pat.indices, pat.indptr), shape=(pat.n, pat.n))
         L = self.length
         dL, dR = ff.dF_dPL * L, ff.dF_dPR * L
         b = self._both
@@ -364,6 +371,9 @@ class FluxNetwork:
             w = ff.dF_dq * self.length[:, None]
         else:
             w = (ff.dF_dh * self.length)[:, None] * basis
+        fast = kernels.face_balance(self.left, self.right, w, self.n)
+        if fast is not None:
+            return fast
         out = np.zeros((self.n, w.shape[1]))
         for k in range(w.shape[1]):  # a handful of attitude unknowns, not grid nodes
             out[:, k] = (np.bincount(self.left[self.vl], w[self.vl, k], self.n)
