@@ -3,7 +3,8 @@
 Runs /work/shared/reference/cml-femto-tfc (rail.dat + run.dat: 10 000 rpm, r = 27 mm, skew 5.5°,
 0.8 gf preload, xf0 = 63 µm, xfs = 0.32 µN m, FK slip, standard air) at several grid sizes and
 prints one JSON line per grid: grid, fh_nm, pitch_urad, roll_urad, min_spacing_nm, iterations,
-wall_s (attitude solve incl. grid set-up), peak_rss_MB (resource.getrusage high-water mark of a
+wall_s and cpu_s (attitude solve incl. grid set-up; CPU seconds of this process), kernels (the
+face-flux path, ``TFC_KERNELS``: "numba" or "numpy", tfc.airbearing.kernels), peak_rss_MB (resource.getrusage high-water mark of a
 fresh process per grid, so each grid's figure is its own; the 769² target is ≤ 700 MB, issue 17;
 benchmarks/static_memory_probe.py gives it per stage of one Newton step)
 and import_rss_MB (the same process before the solve: interpreter, numpy, scipy, tfc),
@@ -100,15 +101,17 @@ def main(argv=None) -> int:
                 results.append(json.loads(line))
         _print_change(results)
         return 0
+    from tfc.airbearing.kernels import kernel_backend
+
     import_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     count = _count_factorizations(a.chord)
     results = []
     for n in grids:
         pb = dataclasses.replace(base, nx=n, ny=n, grid_kind=a.grid_kind)
         count[0] = 0
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         _, res = solve_static(pb)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         s = res.summary()
         row = {"grid": s["grid"], "grid_kind": a.grid_kind, "face_model": pb.face_model, "n_sub": pb.n_sub,
                "shear_moment": pb.shear_moment, "slip_model": s["slip_model"],
@@ -116,7 +119,8 @@ def main(argv=None) -> int:
                "fh_nm": s["fh_nm"], "pitch_urad": s["pitch_urad"], "roll_urad": s["roll_urad"],
                "min_spacing_nm": s["min_spacing_nm"], "transducer_fh_nm": s["poi_fh_nm"][0] if s["poi_fh_nm"] else None,
                "iterations": s["iterations"], "newton_iterations": s["newton_iterations"],
-               "residual": s["residual"], "wall_s": round(wall, 3),
+               "residual": s["residual"], "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+               "kernels": kernel_backend(),
                "peak_rss_MB": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1),
                "import_rss_MB": round(import_rss, 1), "factorizations": count[0], "lu_nnz": count[1], "chord_ratio": a.chord,
                "load_average_1min": round(os.getloadavg()[0], 2)}
