@@ -57,6 +57,18 @@ def test_kernel_choice_follows_the_environment(monkeypatch):
         kernels.kernel_backend()
 
 
+def test_numba_asked_for_but_missing_falls_back_with_a_warning(monkeypatch, caplog):
+    monkeypatch.setattr(kernels, "_NUMBA", False)
+    monkeypatch.setattr(kernels, "_WARNED", False)
+    monkeypatch.setenv(kernels.KERNELS_ENV, "numba")
+    with caplog.at_level("WARNING", logger="tfc.airbearing.kernels"):
+        assert kernels.kernel_backend() == "numpy"
+    assert "TFC_KERNELS=numba" in caplog.text
+    x = np.ones(3)
+    ff = face_fluxes(x, x, 1e-8 * x, x, 1e-6 * x, model=get_slip_model("fk"), **KW)   # the NumPy path
+    assert np.all(np.isfinite(ff.F))
+
+
 def test_a_model_without_closed_form_takes_the_numpy_path(monkeypatch):
     """A user's slip model (no ``family``) is evaluated by its own function on either setting."""
     monkeypatch.setenv(kernels.KERNELS_ENV, "numba")

@@ -5,8 +5,10 @@ rail-edge faces of sub-segments in series, spec §6.4–§6.5) and the slip flow
 (spec §6.2) are evaluated either by NumPy (the reference, many full-length temporaries per face
 set) or by two compiled loops over the faces (:mod:`._numba_kernels`, numba) that compute each
 face's flux and its derivatives in one pass, in the reference's operation order: the same
-numbers to round-off (tests/airbearing/test_kernels.py), ~4–6× less time per evaluation (measured,
-docs/airbearing.md). Both the static and the transient air bearing go through them.
+numbers to round-off (tests/airbearing/test_kernels.py), 2.4–2.8× less time per evaluation at
+128² (measured, docs/dynamics_coupled.md §5.3). The face network's control-volume sums (residual,
+Jacobian values, attitude sensitivity) have kernels too, bit-identical to NumPy's bincounts. Both
+the static and the transient air bearing go through them.
 
 Policy: the environment variable :data:`KERNELS_ENV` (``TFC_KERNELS``) is one of
 :data:`KERNEL_CHOICES`: ``"auto"`` (default: numba when it imports, ``pip install tfc[fast]``),
@@ -72,7 +74,7 @@ def kernel_backend() -> str:
     return "numpy"
 
 
-def _model_parameters(model: FlowFactor) -> tuple | None:
+def _model_parameters(model: FlowFactor) -> tuple:
     """(code, kp, knots, coef) of the kernels' flow factor (module docstring of _numba_kernels)."""
     key = (model.family, model.coefficients)
     if key not in _PARAMS:
