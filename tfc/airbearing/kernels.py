@@ -46,6 +46,9 @@ def _numba_module():
             from . import _numba_kernels
         except ImportError:
             _NUMBA = False
+        except Exception as exc:   # numba imports but cannot set the kernels up (e.g. no writable cache)
+            log.warning("compiled face-flux kernels unavailable (%s): NumPy face fluxes", exc)
+            _NUMBA = False
         else:
             _NUMBA = _numba_kernels
     return _NUMBA
