@@ -1,10 +1,12 @@
 """Compiled (numba) face-flux kernels of the Reynolds network; imported only by :mod:`.kernels`.
 
-Each kernel is one loop over the faces that computes a face's flux and all its derivatives in
-registers, term by term in the operation order of the NumPy reference
-(:func:`tfc.airbearing.reynolds._face_fluxes`, :func:`~tfc.airbearing.reynolds._series_face_fluxes`,
-:mod:`tfc.airbearing.flow_factors`), so the two paths agree to round-off (the libm ``exp``/``log``
-against NumPy's, an ulp). Compiled on first call, cached on disk (``cache=True``).
+Each flux kernel is one loop over the faces that computes a face's flux and all its derivatives
+in registers, with the formulas of the NumPy reference (:func:`tfc.airbearing.reynolds._face_fluxes`,
+:func:`~tfc.airbearing.reynolds._series_face_fluxes`, :mod:`tfc.airbearing.flow_factors`) in their
+order, except the Bernoulli pair from one exponential and the series fold with one division per
+sub-segment: the two paths agree to round-off (and libm's ``exp``/``log`` against NumPy's, an ulp).
+The network kernels (:func:`face_balance`, :func:`jacobian_data`) add in the bincounts' order: the
+same sums. Compiled on first call, cached on disk (``cache=True``).
 
 Flow-factor parameters ``kp`` (float64): ``[k1, k2, l0, l1, inv_step, a0, b0, c1, c2, sigma,
 switch, band, d_min]`` with ``code`` 0 (poly :math:`1 + k_1/D + k_2/D^2`), 1 (FK), 2 (FK-WB2,
@@ -17,9 +19,9 @@ import math
 import numpy as np
 from numba import njit
 
-_ZSMALL = 1e-3
-_SQRT_PI = math.sqrt(math.pi)
-_KN = 0.5 * _SQRT_PI
+from .flow_factors import KN_FACTOR as _KN
+from .flow_factors import SQRT_PI as _SQRT_PI
+from .reynolds import _ZSMALL   # the Bernoulli function's Taylor range (reynolds is loaded first)
 
 
 @njit(cache=True, inline="always")
