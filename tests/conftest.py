@@ -36,13 +36,18 @@ def headline_reference(monkeypatch):
 
     The run takes the AMG path of the FE body whatever Cholesky extra is installed (``TFC_CHOLESKY=none``,
     inherited by worker processes): the reference is of one solve path, and the direct path agrees with
-    it only to the FE solver tolerance, not to the reference's 1e-6.
+    it only to the FE solver tolerance, not to the reference's 1e-6. Likewise the NumPy face fluxes
+    whether numba is installed or not (``TFC_KERNELS=numpy``): the compiled ones agree with them to
+    round-off (tests/airbearing/test_kernels.py), which the coupled loop's iterative solves and the
+    contact dynamics carry to ~1e-6 of a few energy-audit quantities (dynamic_touchdown_femto.toml).
     """
     from headline_reference import check
 
     from fem_models.cholesky import BACKEND_ENV
+    from tfc.airbearing.kernels import KERNELS_ENV
 
     monkeypatch.setenv(BACKEND_ENV, "none")
+    monkeypatch.setenv(KERNELS_ENV, "numpy")
 
     return check
 

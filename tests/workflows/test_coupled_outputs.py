@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from fem_models.cholesky import BACKEND_ENV
+from tfc.airbearing.kernels import KERNELS_ENV
 from tfc.cli import main
 
 COARSE = ['--set', 'case.solver.grid_nx=49', '--set', 'case.solver.grid_ny=49',
@@ -59,9 +60,10 @@ def touchdown_run(tmp_path_factory):
 
     out_dir = tmp_path_factory.mktemp("td")
     buf = io.StringIO()
-    # the headline reference is of the AMG path (tests/conftest.py headline_reference)
+    # the headline reference is of the AMG path and the NumPy face fluxes (tests/conftest.py headline_reference)
     with redirect_stdout(buf), pytest.MonkeyPatch.context() as mp:
         mp.setenv(BACKEND_ENV, "none")
+        mp.setenv(KERNELS_ENV, "numpy")
         assert main(["touchdown", str(Path(__file__).resolve().parents[2] / "workflows" / "touchdown_femto.toml"),
                      "--out", str(out_dir), "--json", *COARSE, "--set", "touchdown.powers_mW=[0.0, 20.0, 40.0, 60.0]",
                      "--set", "touchdown.tolerance_mW=2.0"]) == 0
