@@ -214,7 +214,7 @@ class AMGSolver:
     .. math::
 
         x_0 \\leftarrow x_0 + W W^T r_0,\\qquad
-        p_{j+1} = z_{j+1} + \beta_j p_j - W (AW)^T z_{j+1},
+        p_{j+1} = z_{j+1} + \\beta_j p_j - W (AW)^T z_{j+1},
 
     which solves the same system (the residual is :math:`W`-orthogonal from the start, the
     tolerance is on the true residual) at one small projection per iteration.

@@ -57,8 +57,10 @@ def test_deflation_space_is_masked_and_a_orthonormal(body):
 
 
 def test_recycled_products_give_the_galerkin_guess_without_products(body):
-    """The Galerkin guess from the kept products A u equals the one that multiplies them out."""
-    sb = SliderBody(body.body, cache=False)
+    """The Galerkin guess from the kept products A u equals the one that multiplies them out (on
+    the AMG-PCG path, also where a Cholesky binding is installed: a factorized operator solves
+    exactly and keeps no products)."""
+    sb = SliderBody(body.body, cache=False, elastic_solver="amg", thermal_solver="amg")
     sb.expect_resolves()
     for h in (1e5, 1.1e5, 1.2e5):
         sb.solve(0.05, AbsLoad(htc=h))
