@@ -65,14 +65,12 @@ def balance_figures(summary, workers: int) -> list[tuple[str, object, str]]:
         return []
     dur = {k: e - s for k, (s, e) in spans.items()}
     ends = sorted(e for _, e in spans.values())
-    from types import SimpleNamespace
-
     from tfc.workflows.dynamic_touchdown import longest_first
 
     spacing = {f"{r['power_mW']:g}": r.get("static_min_spacing_nm") for r in summary["rows"]}
     by_power = sorted(dur, key=float)
-    lpt = [f"{P:g}" for P in longest_first({float(k): SimpleNamespace(static=SimpleNamespace(min_spacing=spacing.get(k)))
-                                             for k in by_power})]      # the engine's order
+    h = {float(k): None if spacing.get(k) is None else spacing[k] * 1e-9 for k in by_power}
+    lpt = [f"{P:g}" for P in longest_first(h)]      # the engine's order
     return [("dynamics_run_s_by_power", {k: round(dur[k], 1) for k in by_power}, "s"),
             ("dynamics_runs_sum_s", sum(dur.values()), "s"),
             ("dynamics_tail_idle_s", ends[-1] - ends[-2] if len(ends) > 1 else 0.0, "s"),

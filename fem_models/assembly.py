@@ -93,6 +93,13 @@ class BoxAssembler:
         self._SL = {(p, q): _S_hat(p, q, True) for p in range(3) for q in range(3)}
         self._G = [_ref([_G1.T if d == p else _M1 for d in range(3)]) for p in range(3)]  # [a,b]=∫φ_a ∂_p φ_b
         self._M = _ref([_M1, _M1, _M1])
+        # built when first needed: the node-pair pattern (_pairs), the scatter matrix (_scatter),
+        # the interleaved CSR layouts per block shape (_csr_layout), the elastic reference blocks
+        # (_elastic_ref); release() forgets the two large ones after a body's set-up
+        self._pattern: tuple | None = None
+        self._scatter_matrix: sp.csr_matrix | None = None
+        self._layouts: dict = {}
+        self._eref: dict = {}
 
     # -- helpers ------------------------------------------------------------------------
     def _pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -100,7 +107,7 @@ class BoxAssembler:
         element's (a, b) local pair (a major), its position in that pattern: computed once, so
         that each operator is summed by bincounts instead of a COO conversion of its 24×24
         element blocks (the elastic stiffness of the 125k-DOF femto body: 22M COO entries)."""
-        if getattr(self, "_pattern", None) is None:
+        if self._pattern is None:
             n = self.n
             key = (np.repeat(self.conn, 8, axis=1).astype(np.int64) * n
                    + np.tile(self.conn, (1, 8))).ravel()
@@ -113,7 +120,7 @@ class BoxAssembler:
         """The 0/1 matrix that sums the element entries (element major, then local pair) into
         the pattern positions of :meth:`_pairs`: one sparse product per operator, the entries
         summed in the order of the bincounts it replaces (the same numbers), 1.5x faster."""
-        if getattr(self, "_scatter_matrix", None) is None:
+        if self._scatter_matrix is None:
             indptr, indices, inv = self._pairs()
             order = np.argsort(inv, kind="stable").astype(np.int32)
             qp = np.zeros(indices.size + 1, dtype=np.int64)
@@ -125,7 +132,7 @@ class BoxAssembler:
         """Forget the scatter matrix and the CSR layouts (rebuilt when needed): ~200 MB on
         femto-tfc at mesh 1.0 that a body needs only while its operators are assembled."""
         self._scatter_matrix = None
-        self.__dict__.pop("_layouts", None)
+        self._layouts = {}
 
     def _blocks(self, loc: np.ndarray, block: tuple[int, int], drop: float = 0.0) -> sp.csr_matrix:
         r"""The matrix with node-pair blocks ``loc`` (ne, 8, 8, *block) summed over elements:
@@ -158,7 +165,7 @@ class BoxAssembler:
         """``(dest, cols, indptr, rows)`` of the interleaved CSR matrix of node-pair blocks:
         entry (k, r, c) of pattern position k (node row ``rows[k]``) goes to ``dest``; rows
         ``br*i + r`` hold the (k, c) of node row i in order (computed once per block shape)."""
-        cache = self.__dict__.setdefault("_layouts", {})
+        cache = self._layouts
         if block not in cache:
             indptr, indices, _ = self._pairs()
             nnz, (br, bc) = indices.size, block
@@ -220,7 +227,7 @@ class BoxAssembler:
         μV/(h_p h_q), for p <= q: λ S^{pq} in block (p, q) (and its transpose in (q, p)),
         μ S^{qp} in block (p, q) (and S^{pq} in (q, p)), and for p = q also the trace term
         μ S^{pp} in every diagonal block."""
-        cache = self.__dict__.setdefault("_eref", {})
+        cache = self._eref
         if lumped not in cache:
             S = self._SL if lumped else self._S
             pairs = [(p, q) for p in range(3) for q in range(p, 3)]

@@ -170,10 +170,12 @@ class _VCycle:
     fine-level residual norms and a tolerance check to every application."""
 
     def __init__(self, ml) -> None:
-        self.levels = [(lv.A.tocsr(), lv.P.tocsr(), lv.R.tocsr()) for lv in ml.levels[:-1]]
         import scipy.linalg as sla
+        from pyamg import amg_core
 
+        self.levels = [(lv.A.tocsr(), lv.P.tocsr(), lv.R.tocsr()) for lv in ml.levels[:-1]]
         self.coarse = sla.pinv(ml.levels[-1].A.toarray())  # as pyamg's "pinv" coarse solver
+        self._gauss_seidel = amg_core.gauss_seidel
 
     def __call__(self, b: np.ndarray) -> np.ndarray:
         return self._cycle(0, np.ascontiguousarray(b, dtype=float))
@@ -181,14 +183,12 @@ class _VCycle:
     def _cycle(self, lvl: int, b: np.ndarray) -> np.ndarray:
         if lvl == len(self.levels):
             return self.coarse @ b
-        from pyamg import amg_core
-
         A, P, R = self.levels[lvl]
         n = A.shape[0]
         x = np.zeros_like(b)
-        amg_core.gauss_seidel(A.indptr, A.indices, A.data, x, b, 0, n, 1)
+        self._gauss_seidel(A.indptr, A.indices, A.data, x, b, 0, n, 1)
         x += P @ self._cycle(lvl + 1, R @ (b - A @ x))
-        amg_core.gauss_seidel(A.indptr, A.indices, A.data, x, b, n - 1, -1, -1)
+        self._gauss_seidel(A.indptr, A.indices, A.data, x, b, n - 1, -1, -1)
         return x
 
 

@@ -401,9 +401,9 @@ def test_the_runs_go_to_the_engine_closest_to_the_disk_first():
     from tfc.workflows.dynamic_touchdown import longest_first
 
     # in contact (smallest spacing: the slowest runs) first; equal spacings: the higher power first
-    pts = _equilibria({0.0: 8.0, 0.04: 5.0, 0.08: 1.0, 0.12: 0.2, 0.16: 0.2, 0.02: 6.5})
-    assert longest_first(pts) == [0.16, 0.12, 0.08, 0.04, 0.02, 0.0]
-    assert longest_first(_equilibria({0.0: None, 0.01: 3.0, 0.02: None})) == [0.01, 0.02, 0.0]
+    h = {0.0: 8e-9, 0.04: 5e-9, 0.08: 1e-9, 0.12: 0.2e-9, 0.16: 0.2e-9, 0.02: 6.5e-9}
+    assert longest_first(h) == [0.16, 0.12, 0.08, 0.04, 0.02, 0.0]
+    assert longest_first({0.0: None, 0.01: 3e-9, 0.02: None}) == [0.01, 0.02, 0.0]
     assert longest_first({}) == []
 
 

@@ -620,21 +620,22 @@ def _static_references(p: Plan, model, path, points: Mapping[float, Any]) -> dic
             "window_samples": ref.samples}
 
 
-def longest_first(points: Mapping[float, Any]) -> list[float]:
-    """The powers of ``points`` in the order their dynamic runs go to the engine: the expected
-    slowest first (longest-processing-time order), so that the workers finish together.
+def longest_first(min_spacings: Mapping[float, float | None]) -> list[float]:
+    """The powers of ``min_spacings`` (power → the equilibrium's static minimum spacing, m; None
+    where unknown) in the order their dynamic runs go to the engine: the expected slowest first
+    (longest-processing-time order), so that the workers finish together.
 
     A run in contact costs about twice a flying one at the same grid and simulated time (11.6
     against 20+ coupled steps/s at 128², docs/dynamic_touchdown.md §9), and the contact grows as
     the equilibrium's minimum spacing falls; so the equilibria go closest to the disk first
-    (``static.min_spacing`` ascending; the higher power first where equal or unknown). In power
-    order the slow runs come last and an uneven split of them leaves a worker idle; in this order
-    the idle tail is at most about one flying run. The order changes no number: each run is its
-    own process and the rows are reported in power order."""
+    (spacing ascending; the higher power first where equal or unknown). In power order the slow
+    runs come last and an uneven split of them leaves a worker idle; in this order the idle tail
+    is at most about one flying run. The order changes no number: each run is its own process
+    and the rows are reported in power order."""
     def spacing(P: float) -> float:
-        h = getattr(getattr(points[P], "static", None), "min_spacing", None)
+        h = min_spacings[P]
         return float(h) if h is not None and np.isfinite(h) else math.inf
-    return sorted(points, key=lambda P: (spacing(P), -P))
+    return sorted(min_spacings, key=lambda P: (spacing(P), -P))
 
 
 def _dynamic_runs(rec, p: Plan, points: Mapping[float, Any], tag: str) -> dict[float, dict]:
@@ -648,7 +649,7 @@ def _dynamic_runs(rec, p: Plan, points: Mapping[float, Any], tag: str) -> dict[f
     from .outputs import point_arrays
 
     tasks, by_id = [], {}
-    for P in longest_first(points):
+    for P in longest_first({P: pt.static.min_spacing for P, pt in points.items()}):
         pt = points[P]
         npz = rec.write_npz(f"equilibria/equilibrium_{P * 1e3:08.3f}mW{tag}.npz", **point_arrays(pt))
         d = power_doc(p, npz.resolve())
